@@ -1,0 +1,93 @@
+//! The equation of motion and the ground reaction: the physics, in one place.
+//!
+//! Equation numbers refer to `docs/model.md`.
+
+use crate::passenger::Passenger;
+use crate::units::GRAVITY_MPS2;
+
+/// Constants of the pendulum, computed once per simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Body {
+    /// M [kg].
+    pub mass_kg: f64,
+    /// L [m].
+    pub com_height_m: f64,
+    /// I = M·L² + I_c [kg·m²], about the ankle.
+    pub inertia_kgm2: f64,
+    /// M·g·L [N·m].
+    pub mgl_nm: f64,
+    /// M·L [kg·m].
+    pub ml_kgm: f64,
+}
+
+impl Body {
+    /// The pendulum constants of a passenger.
+    pub fn of(passenger: &Passenger) -> Body {
+        Body {
+            mass_kg: passenger.mass_kg,
+            com_height_m: passenger.com_height_m,
+            inertia_kgm2: passenger.inertia_ankle_kgm2(),
+            mgl_nm: passenger.gravity_stiffness_nm_per_rad(),
+            ml_kgm: passenger.mass_kg * passenger.com_height_m,
+        }
+    }
+}
+
+/// Angular acceleration θ̈ [rad/s²] of the body about the ankle, floor motion
+/// prescribed, in the vehicle frame (docs/model.md, eq. M1):
+///
+/// ```text
+/// I·θ̈ = M·g·L·sin θ − M·L·a_b·cos θ − τ_ankle
+/// ```
+///
+/// with θ the forward tilt, `a_b` the floor acceleration along the passenger's
+/// facing direction and `τ_ankle` the total ankle torque on the body (positive
+/// resists forward tilt). `(sin θ, cos θ)` are passed in because callers need them
+/// for the ground reaction too. This corrects the report's eq. 4.8, whose inertia is
+/// 13·M·L² instead of (13/12)·M·L².
+#[inline]
+pub fn angular_acceleration_radps2(
+    body: &Body,
+    sin_cos: (f64, f64),
+    accel_body_mps2: f64,
+    ankle_torque_nm: f64,
+) -> f64 {
+    let (s, c) = sin_cos;
+    (body.mgl_nm * s - body.ml_kgm * accel_body_mps2 * c - ankle_torque_nm) / body.inertia_kgm2
+}
+
+/// Vertical ground reaction F_z [N] (docs/model.md, eq. M6): the CoM is at height
+/// L·cos θ, so `F_z = M·(g − L·(θ̈·sin θ + ω²·cos θ))`.
+#[inline]
+pub fn vertical_force_n(
+    body: &Body,
+    sin_cos: (f64, f64),
+    omega_radps: f64,
+    alpha_radps2: f64,
+) -> f64 {
+    let (s, c) = sin_cos;
+    body.mass_kg
+        * (GRAVITY_MPS2 - body.com_height_m * (alpha_radps2 * s + omega_radps * omega_radps * c))
+}
+
+/// Horizontal position of the extrapolated centre of mass relative to the ankle [m],
+/// corrected for the floor acceleration (docs/criteria.md, eq. C3):
+/// `x + v/ω₀ − a_b/ω₀²` with `x = L·sin θ`, `v = L·ω·cos θ`, `ω₀ = √(g/L)`.
+/// With `a_b = 0` this is Hof's (2005) XCoM.
+#[inline]
+pub fn xcom_m(body: &Body, sin_cos: (f64, f64), omega_radps: f64, accel_body_mps2: f64) -> f64 {
+    let (s, c) = sin_cos;
+    let l = body.com_height_m;
+    let w0_sq = GRAVITY_MPS2 / l;
+    l * s + l * omega_radps * c / w0_sq.sqrt() - accel_body_mps2 / w0_sq
+}
+
+/// Mechanical energy [J] of the free pendulum with an ankle spring of stiffness
+/// `k_nm_per_rad` (docs/model.md, eq. M7), conserved when there is no damping, no
+/// muscle torque and no floor acceleration:
+/// `E = ½·I·ω² + ½·K·θ² + M·g·L·cos θ`.
+pub fn energy_j(body: &Body, k_nm_per_rad: f64, theta_rad: f64, omega_radps: f64) -> f64 {
+    0.5 * body.inertia_kgm2 * omega_radps * omega_radps
+        + 0.5 * k_nm_per_rad * theta_rad * theta_rad
+        + body.mgl_nm * theta_rad.cos()
+}

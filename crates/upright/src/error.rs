@@ -1,0 +1,52 @@
+//! Errors. An error is for bad input or a broken computation; losing balance is an
+//! [`crate::Outcome`], not an error.
+
+use thiserror::Error;
+
+/// A parameter that cannot be simulated: names the field, the value and the fix.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{field} = {value}: {problem}. Fix: {fix}")]
+pub struct InvalidParameter {
+    /// Dotted scenario key, e.g. `passenger.mass_kg`.
+    pub field: String,
+    /// The offending value as text.
+    pub value: String,
+    /// What is wrong with it.
+    pub problem: String,
+    /// What to do instead.
+    pub fix: String,
+}
+
+impl InvalidParameter {
+    /// Builds the error.
+    pub fn new(field: &str, value: impl std::fmt::Display, problem: &str, fix: &str) -> Self {
+        InvalidParameter {
+            field: field.to_string(),
+            value: value.to_string(),
+            problem: problem.to_string(),
+            fix: fix.to_string(),
+        }
+    }
+}
+
+/// Why a simulation could not produce a result.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimulationError {
+    /// The scenario failed validation.
+    #[error(transparent)]
+    Invalid(#[from] InvalidParameter),
+    /// The state became NaN or infinite: the parameters drove the model outside
+    /// what floating point can represent.
+    #[error(
+        "the simulation state became non-finite at t = {time_s} s (θ = {theta_rad} rad, ω = {omega_radps} rad/s). \
+         Fix: check for extreme gains, inertia or time step; a smaller time_step_s may help"
+    )]
+    NonFinite {
+        /// Time [s] of the first non-finite state.
+        time_s: f64,
+        /// θ there.
+        theta_rad: f64,
+        /// ω there.
+        omega_radps: f64,
+    },
+}

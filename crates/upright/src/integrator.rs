@@ -1,0 +1,84 @@
+//! Classic fixed-step fourth-order Runge–Kutta for the pendulum state (θ, ω).
+//!
+//! The input and the delayed state are evaluated at every stage time (holding them
+//! over a step would act like half a step of extra delay). The last stage takes the
+//! left limit of the input, the first stage (passed in) its right limit, so that a
+//! step that ends on a profile jump integrates the input on its own side only.
+
+use crate::profile::Side;
+
+/// One RK4 step of length `h` from `(θ0, ω0)` at `t0`, given `alpha0` = θ̈ at `t0⁺`.
+///
+/// `alpha(t, side, θ, ω)` returns θ̈ for a trial state at a stage time.
+#[inline]
+pub fn rk4_step(
+    t0: f64,
+    h: f64,
+    (theta0, omega0): (f64, f64),
+    alpha0: f64,
+    mut alpha: impl FnMut(f64, Side, f64, f64) -> f64,
+) -> (f64, f64) {
+    let half = 0.5 * h;
+    let tm = t0 + half;
+    let (k1t, k1w) = (omega0, alpha0);
+    let (k2t, k2w) = {
+        let (th, om) = (theta0 + half * k1t, omega0 + half * k1w);
+        (om, alpha(tm, Side::Right, th, om))
+    };
+    let (k3t, k3w) = {
+        let (th, om) = (theta0 + half * k2t, omega0 + half * k2w);
+        (om, alpha(tm, Side::Right, th, om))
+    };
+    let (k4t, k4w) = {
+        let (th, om) = (theta0 + h * k3t, omega0 + h * k3w);
+        (om, alpha(t0 + h, Side::Left, th, om))
+    };
+    let sixth = h / 6.0;
+    (
+        theta0 + sixth * (k1t + 2.0 * k2t + 2.0 * k3t + k4t),
+        omega0 + sixth * (k1w + 2.0 * k2w + 2.0 * k3w + k4w),
+    )
+}
+
+/// Finds `t` in `(a, b]` where `g` crosses zero, given `g(a) < 0 ≤ g(b)`, to a
+/// bracket narrower than `tol_s`: the Illinois variant of regula falsi, with a
+/// bisection every fourth iteration as a guard. Returns the bracket's upper end,
+/// the earliest time known to be at or past the crossing.
+pub fn locate_crossing(
+    mut g: impl FnMut(f64) -> f64,
+    mut a: f64,
+    mut ga: f64,
+    mut b: f64,
+    mut gb: f64,
+    tol_s: f64,
+) -> f64 {
+    let mut last_side = 0i8;
+    for iter in 0..200 {
+        if b - a <= tol_s {
+            break;
+        }
+        let falsi = (a * gb - b * ga) / (gb - ga);
+        let c = if iter % 4 == 3 || !(falsi > a && falsi < b) {
+            0.5 * (a + b)
+        } else {
+            falsi
+        };
+        let gc = g(c);
+        if gc >= 0.0 {
+            b = c;
+            gb = gc;
+            if last_side == -1 {
+                ga *= 0.5;
+            }
+            last_side = -1;
+        } else {
+            a = c;
+            ga = gc;
+            if last_side == 1 {
+                gb *= 0.5;
+            }
+            last_side = 1;
+        }
+    }
+    b
+}

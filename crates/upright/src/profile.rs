@@ -1,0 +1,300 @@
+//! Vehicle acceleration profiles a(t): a closed set, so an enum.
+//!
+//! `a(t)` [m/s²] is the vehicle's longitudinal acceleration, positive when it speeds
+//! up in its travel direction (braking is negative). Profiles may have corners and
+//! jumps; [`Profile::breakpoints`] lists them so the integrator can end a step on
+//! each one and sample the input from the correct side ([`Side`]).
+
+use serde::{Deserialize, Serialize};
+
+/// Which one-sided limit to take where the profile may jump.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// The limit from below, `a(t⁻)`: the value at the end of a step.
+    Left,
+    /// The limit from above, `a(t⁺)`: the value at the start of a step.
+    Right,
+}
+
+/// A trapezoidal pulse: from `onset_s` the acceleration ramps at `jerk_mps3` to
+/// `peak_mps2`, holds it for `hold_s`, and ramps back to 0 at the same jerk.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Trapezoid {
+    /// Start of the ramp [s].
+    pub onset_s: f64,
+    /// Magnitude of the jerk on both ramps [m/s³], > 0.
+    pub jerk_mps3: f64,
+    /// Peak acceleration [m/s²], signed (negative for braking).
+    pub peak_mps2: f64,
+    /// Time held at the peak [s], ≥ 0.
+    pub hold_s: f64,
+}
+
+impl Trapezoid {
+    /// Duration of one ramp [s].
+    pub fn ramp_s(&self) -> f64 {
+        self.peak_mps2.abs() / self.jerk_mps3
+    }
+
+    fn corners(&self) -> [f64; 4] {
+        let r = self.ramp_s();
+        let t0 = self.onset_s;
+        [t0, t0 + r, t0 + r + self.hold_s, t0 + 2.0 * r + self.hold_s]
+    }
+
+    fn accel_mps2(&self, t: f64) -> f64 {
+        let [t0, t1, t2, t3] = self.corners();
+        let s = self.peak_mps2.signum() * self.jerk_mps3;
+        if t <= t0 || t >= t3 {
+            0.0
+        } else if t < t1 {
+            s * (t - t0)
+        } else if t <= t2 {
+            self.peak_mps2
+        } else {
+            s * (t3 - t)
+        }
+    }
+}
+
+/// A step: the acceleration jumps to `accel_mps2` at `onset_s` and, when
+/// `duration_s` is given, back to 0 after it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Step {
+    /// Time of the jump [s].
+    pub onset_s: f64,
+    /// Acceleration after the jump [m/s²], signed.
+    pub accel_mps2: f64,
+    /// How long the step lasts [s]; `None`: until the end of the run.
+    pub duration_s: Option<f64>,
+}
+
+/// Sampled acceleration: linear between points, 0 before the first, the last value
+/// held after the last.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Samples {
+    /// Sample times [s], strictly increasing.
+    pub time_s: Vec<f64>,
+    /// Accelerations [m/s²] at those times.
+    pub accel_mps2: Vec<f64>,
+}
+
+impl Samples {
+    fn accel_mps2(&self, t: f64, side: Side) -> f64 {
+        let ts = &self.time_s;
+        let first = ts[0];
+        if t < first || (t == first && side == Side::Left) {
+            return 0.0;
+        }
+        // Index of the first sample strictly after t.
+        let i = ts.partition_point(|&x| x <= t);
+        if i >= ts.len() {
+            return *self.accel_mps2.last().expect("validated non-empty");
+        }
+        let (t0, t1) = (ts[i - 1], ts[i]);
+        let (a0, a1) = (self.accel_mps2[i - 1], self.accel_mps2[i]);
+        a0 + (a1 - a0) * (t - t0) / (t1 - t0)
+    }
+}
+
+/// A vehicle acceleration profile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Profile {
+    /// Trapezoidal pulse.
+    Trapezoid(Trapezoid),
+    /// Step, optionally of finite duration.
+    Step(Step),
+    /// Sampled, linear between samples.
+    Samples(Samples),
+}
+
+impl Profile {
+    /// Vehicle acceleration a(t) [m/s²], the one-sided limit `side` where it jumps.
+    pub fn accel_mps2(&self, t: f64, side: Side) -> f64 {
+        match self {
+            Profile::Trapezoid(p) => p.accel_mps2(t),
+            Profile::Step(p) => {
+                let end = p.duration_s.map_or(f64::INFINITY, |d| p.onset_s + d);
+                let after_on = t > p.onset_s || (t == p.onset_s && side == Side::Right);
+                let before_off = t < end || (t == end && side == Side::Left);
+                if after_on && before_off {
+                    p.accel_mps2
+                } else {
+                    0.0
+                }
+            }
+            Profile::Samples(p) => p.accel_mps2(t, side),
+        }
+    }
+
+    /// Times where the profile has a corner or a jump, ascending.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        match self {
+            Profile::Trapezoid(p) => {
+                let mut c = p.corners().to_vec();
+                c.dedup();
+                c
+            }
+            Profile::Step(p) => match p.duration_s {
+                Some(d) => vec![p.onset_s, p.onset_s + d],
+                None => vec![p.onset_s],
+            },
+            Profile::Samples(p) => p.time_s.clone(),
+        }
+    }
+
+    /// The first instant the acceleration becomes non-zero, if it ever does.
+    pub fn start_s(&self) -> Option<f64> {
+        match self {
+            Profile::Trapezoid(p) => (p.peak_mps2 != 0.0).then_some(p.onset_s),
+            Profile::Step(p) => {
+                (p.accel_mps2 != 0.0 && p.duration_s != Some(0.0)).then_some(p.onset_s)
+            }
+            Profile::Samples(p) => {
+                let i = p.accel_mps2.iter().position(|&a| a != 0.0)?;
+                // Linear interpolation from a zero sample: non-zero right after it.
+                Some(if i == 0 { p.time_s[0] } else { p.time_s[i - 1] })
+            }
+        }
+    }
+
+    /// The time after which the acceleration no longer changes [s].
+    pub fn settled_s(&self) -> f64 {
+        self.breakpoints().last().copied().unwrap_or(0.0)
+    }
+
+    /// The same profile with every acceleration multiplied by `factor`.
+    pub fn scaled(&self, factor: f64) -> Profile {
+        match self {
+            Profile::Trapezoid(p) => Profile::Trapezoid(Trapezoid {
+                // Same corners: scale the jerk with the peak.
+                jerk_mps3: p.jerk_mps3 * factor.abs(),
+                peak_mps2: p.peak_mps2 * factor,
+                ..p.clone()
+            }),
+            Profile::Step(p) => Profile::Step(Step {
+                accel_mps2: p.accel_mps2 * factor,
+                ..p.clone()
+            }),
+            Profile::Samples(p) => Profile::Samples(Samples {
+                time_s: p.time_s.clone(),
+                accel_mps2: p.accel_mps2.iter().map(|a| a * factor).collect(),
+            }),
+        }
+    }
+
+    /// Name of the profile kind as written in scenario files.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Profile::Trapezoid(_) => "trapezoid",
+            Profile::Step(_) => "step",
+            Profile::Samples(_) => "samples",
+        }
+    }
+}
+
+/// A named built-in profile.
+#[derive(Debug, Clone)]
+pub struct ProfilePreset {
+    /// Name used in scenario files (`profile.name` with `kind = "preset"`).
+    pub name: &'static str,
+    /// The pulse.
+    pub pulse: Trapezoid,
+    /// One line on what it is.
+    pub description: &'static str,
+    /// Where the numbers come from, and whether they are reconstructed.
+    pub source: &'static str,
+}
+
+impl ProfilePreset {
+    /// Looks a preset up by name.
+    pub fn find(name: &str) -> Option<&'static ProfilePreset> {
+        PROFILE_PRESETS.iter().find(|p| p.name == name)
+    }
+
+    /// The profile.
+    pub fn profile(&self) -> Profile {
+        Profile::Trapezoid(self.pulse.clone())
+    }
+}
+
+/// The built-in profiles.
+pub const PROFILE_PRESETS: &[ProfilePreset] = &[
+    ProfilePreset {
+        name: "report-low",
+        pulse: Trapezoid {
+            onset_s: 0.5,
+            jerk_mps3: 1.0,
+            peak_mps2: -2.6,
+            hold_s: 2.0,
+        },
+        description:
+            "the report's low-profile braking pulse (RECONSTRUCTED): gradual, 2.6 s to its peak",
+        source:
+            "reconstructed: the report gives no samples. Its text: gradual, takes long to reach \
+                 its peak; balance lost ≈ 2.6 m/s² (§3.3); volunteer foot-off 3.2–3.4 s. We take \
+                 peak −2.6 m/s² reached 2.6 s after a 0.5 s onset (jerk 1 m/s³), held 2 s",
+    },
+    ProfilePreset {
+        name: "report-high",
+        pulse: Trapezoid {
+            onset_s: 0.0,
+            jerk_mps3: 11.3,
+            peak_mps2: -2.6,
+            hold_s: 2.0,
+        },
+        description: "the report's high-profile braking pulse (RECONSTRUCTED): abrupt, high jerk",
+        source:
+            "reconstructed: the report gives no samples. Its text: abrupt, high jerk; volunteer \
+                 foot-off 0.42–0.52 s. We take the same −2.6 m/s² peak at the 11.3 m/s³ jerk of \
+                 Krašna et al. 2021's high pulse, from t = 0, held 2 s",
+    },
+    ProfilePreset {
+        name: "bus-accel-1.5",
+        pulse: Trapezoid {
+            onset_s: 0.5,
+            jerk_mps3: 5.6,
+            peak_mps2: 1.5,
+            hold_s: 2.0,
+        },
+        description: "bus pull-away, 1.5 m/s² at 5.6 m/s³",
+        source: "Krašna et al. 2021 (Front Bioeng Biotechnol 9:680883) volunteer sled pulse; \
+                 onset and hold: our choice",
+    },
+    ProfilePreset {
+        name: "bus-accel-3.0",
+        pulse: Trapezoid {
+            onset_s: 0.5,
+            jerk_mps3: 11.3,
+            peak_mps2: 3.0,
+            hold_s: 2.0,
+        },
+        description: "hard bus pull-away, 3.0 m/s² at 11.3 m/s³",
+        source: "Krašna et al. 2021 volunteer sled pulse; onset and hold: our choice",
+    },
+    ProfilePreset {
+        name: "bus-brake-1.0",
+        pulse: Trapezoid {
+            onset_s: 0.5,
+            jerk_mps3: 3.7,
+            peak_mps2: -1.0,
+            hold_s: 2.0,
+        },
+        description: "normal bus braking, −1.0 m/s²",
+        source: "peak: Krašna et al. 2021 braking pulse; jerk: our choice, the same 0.27 s rise \
+                 as their acceleration pulses (their braking jerk is not in our references)",
+    },
+    ProfilePreset {
+        name: "bus-brake-2.5",
+        pulse: Trapezoid {
+            onset_s: 0.5,
+            jerk_mps3: 9.3,
+            peak_mps2: -2.5,
+            hold_s: 2.0,
+        },
+        description: "hard bus braking, −2.5 m/s²",
+        source: "peak: Krašna et al. 2021 braking pulse, also the top of Karekla & Tyler 2018's \
+                 in-service range; jerk: our choice, 0.27 s rise as their acceleration pulses",
+    },
+];

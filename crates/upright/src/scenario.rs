@@ -1,0 +1,339 @@
+//! A scenario: everything one simulation needs, validated.
+
+use crate::ankle::Ankle;
+use crate::controller::Controller;
+use crate::criteria::Criteria;
+use crate::error::InvalidParameter;
+use crate::passenger::Passenger;
+use crate::profile::{Profile, ProfilePreset};
+use serde::{Deserialize, Serialize};
+
+/// Default integration step [s]: 1 ms. Our choice: at 1 ms the foot-off time agrees
+/// with a 100× finer reference to well under 1 µs on the reference cases
+/// (docs/validation.md), and the trajectory is smooth enough for plots.
+pub const TIME_STEP_DEFAULT_S: f64 = 0.001;
+/// Shortest default run [s].
+pub const DURATION_MIN_DEFAULT_S: f64 = 5.0;
+/// Time simulated after the profile settles, by default [s].
+pub const DURATION_AFTER_SETTLED_S: f64 = 2.0;
+/// Most integration steps a run may take (10⁸ ≈ 28 h at 1 ms): protects against
+/// an accidental `duration_s`.
+pub const MAX_STEPS: f64 = 1.0e8;
+
+/// Initial state of the pendulum.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct InitialState {
+    /// θ(0) [rad].
+    pub theta_rad: f64,
+    /// ω(0) [rad/s].
+    pub omega_radps: f64,
+}
+
+/// Everything one simulation needs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scenario {
+    /// The passenger.
+    pub passenger: Passenger,
+    /// Ankle and foot.
+    pub ankle: Ankle,
+    /// Muscle controller.
+    pub controller: Controller,
+    /// Balance criteria.
+    pub criteria: Criteria,
+    /// Vehicle acceleration.
+    pub profile: Profile,
+    /// Simulated time [s].
+    pub duration_s: f64,
+    /// Integration step [s].
+    pub time_step_s: f64,
+    /// Initial state (upright and at rest by default).
+    pub initial: InitialState,
+}
+
+/// Default run length for a profile: at least 5 s, and 2 s past the time the
+/// profile settles to its final value.
+pub fn default_duration_s(profile: &Profile) -> f64 {
+    (profile.settled_s() + DURATION_AFTER_SETTLED_S).max(DURATION_MIN_DEFAULT_S)
+}
+
+impl Scenario {
+    /// A scenario with every default for this passenger and profile.
+    pub fn new(passenger: Passenger, profile: Profile) -> Scenario {
+        Scenario {
+            ankle: Ankle::default_for(&passenger),
+            controller: Controller::default_for(&passenger),
+            criteria: Criteria::default(),
+            duration_s: default_duration_s(&profile),
+            time_step_s: TIME_STEP_DEFAULT_S,
+            initial: InitialState::default(),
+            passenger,
+            profile,
+        }
+    }
+
+    /// The built-in default scenario: the 50th-percentile male, facing forward, in
+    /// hard bus braking (`bus-brake-2.5`), every other part at its default.
+    pub fn builtin_default() -> Scenario {
+        let profile = ProfilePreset::find("bus-brake-2.5")
+            .expect("built-in preset")
+            .profile();
+        Scenario::new(Passenger::male_50th(), profile)
+    }
+
+    /// Checks every value; the error names the field, the value and the fix.
+    pub fn validate(&self) -> Result<(), InvalidParameter> {
+        let p = &self.passenger;
+        positive(
+            "passenger.mass_kg",
+            p.mass_kg,
+            "a body mass in kg, e.g. 77.3",
+        )?;
+        positive(
+            "passenger.com_height_m",
+            p.com_height_m,
+            "a centre-of-mass height in m, e.g. 1.0079",
+        )?;
+        positive(
+            "passenger.stature_m",
+            p.stature_m,
+            "a stature in m, e.g. 1.753",
+        )?;
+        non_negative(
+            "passenger.inertia_com_kgm2",
+            p.inertia_com_kgm2,
+            "omit it for the default M·L²/12",
+        )?;
+
+        let a = &self.ankle;
+        non_negative(
+            "ankle.passive_stiffness_nm_per_rad",
+            a.passive_stiffness_nm_per_rad,
+            "use 0 or more N·m/rad",
+        )?;
+        non_negative(
+            "ankle.passive_damping_nms_per_rad",
+            a.passive_damping_nms_per_rad,
+            "use 0 or more N·m·s/rad",
+        )?;
+        if let Some(t) = a.max_torque_nm {
+            positive(
+                "ankle.max_torque_nm",
+                t,
+                "a strength limit in N·m, e.g. 200, or omit it for no limit",
+            )?;
+        }
+        positive(
+            "ankle.toe_m",
+            a.toe_m,
+            "the ankle-to-toe distance in m, e.g. 0.20",
+        )?;
+        positive(
+            "ankle.heel_m",
+            a.heel_m,
+            "the ankle-to-heel distance in m, e.g. 0.05",
+        )?;
+
+        match &self.controller {
+            Controller::None => {}
+            Controller::DelayedPd(pd) => {
+                non_negative(
+                    "controller.gain_nm_per_rad",
+                    pd.gain_nm_per_rad,
+                    "use 0 or more N·m/rad",
+                )?;
+                non_negative(
+                    "controller.damping_nms_per_rad",
+                    pd.damping_nms_per_rad,
+                    "use 0 or more N·m·s/rad",
+                )?;
+                non_negative(
+                    "controller.delay_s",
+                    pd.delay_s,
+                    "a feedback delay in s, e.g. 0.1",
+                )?;
+                non_negative("controller.onset_s", pd.onset_s, "a time in s, 0 or later")?;
+                if pd.delay_s > 0.0 && self.time_step_s > pd.delay_s {
+                    return Err(InvalidParameter::new(
+                        "time_step_s",
+                        self.time_step_s,
+                        &format!(
+                            "is longer than the feedback delay controller.delay_s = {}",
+                            pd.delay_s
+                        ),
+                        &format!(
+                            "use time_step_s ≤ {} (the delayed state must lie in the stored past)",
+                            pd.delay_s
+                        ),
+                    ));
+                }
+            }
+            Controller::Report(r) => {
+                non_negative(
+                    "controller.reaction_time_s",
+                    r.reaction_time_s,
+                    "a reaction time in s, e.g. 0.2",
+                )?;
+                non_negative(
+                    "controller.proportional_gain_nm_per_rad2",
+                    r.proportional_gain_nm_per_rad2,
+                    "use 0 or more N·m/rad²",
+                )?;
+                non_negative(
+                    "controller.predictive_gain_nm_per_rad2",
+                    r.predictive_gain_nm_per_rad2,
+                    "use 0 or more N·m/rad²",
+                )?;
+                non_negative(
+                    "controller.horizon_s",
+                    r.horizon_s,
+                    "a prediction horizon in s, e.g. 0.1",
+                )?;
+            }
+        }
+
+        let c = &self.criteria;
+        angle_limit("criteria.forward_limit_deg", c.forward_limit_rad)?;
+        angle_limit("criteria.backward_limit_deg", c.backward_limit_rad)?;
+
+        self.validate_profile()?;
+
+        positive("duration_s", self.duration_s, "a run length in s, e.g. 5")?;
+        positive(
+            "time_step_s",
+            self.time_step_s,
+            "an integration step in s, e.g. 0.001",
+        )?;
+        if self.time_step_s > self.duration_s {
+            return Err(InvalidParameter::new(
+                "time_step_s",
+                self.time_step_s,
+                &format!("is longer than duration_s = {}", self.duration_s),
+                "use a step well below the run length, e.g. 0.001",
+            ));
+        }
+        if self.duration_s / self.time_step_s > MAX_STEPS {
+            return Err(InvalidParameter::new(
+                "duration_s",
+                self.duration_s,
+                &format!(
+                    "needs more than {MAX_STEPS:e} steps of {} s",
+                    self.time_step_s
+                ),
+                "shorten duration_s or lengthen time_step_s",
+            ));
+        }
+        finite("initial.theta_rad", self.initial.theta_rad)?;
+        finite("initial.omega_radps", self.initial.omega_radps)?;
+        Ok(())
+    }
+
+    fn validate_profile(&self) -> Result<(), InvalidParameter> {
+        match &self.profile {
+            Profile::Trapezoid(t) => {
+                finite("profile.onset_s", t.onset_s)?;
+                positive(
+                    "profile.jerk_mps3",
+                    t.jerk_mps3,
+                    "a jerk magnitude in m/s³, e.g. 1.0",
+                )?;
+                finite("profile.peak_mps2", t.peak_mps2)?;
+                non_negative("profile.hold_s", t.hold_s, "a hold time in s, 0 or more")?;
+            }
+            Profile::Step(s) => {
+                finite("profile.onset_s", s.onset_s)?;
+                finite("profile.accel_mps2", s.accel_mps2)?;
+                if let Some(d) = s.duration_s {
+                    non_negative(
+                        "profile.duration_s",
+                        d,
+                        "a step length in s, or omit it for a step that lasts",
+                    )?;
+                }
+            }
+            Profile::Samples(s) => {
+                if s.time_s.len() != s.accel_mps2.len() {
+                    return Err(InvalidParameter::new(
+                        "profile.accel_mps2",
+                        format!("{} values", s.accel_mps2.len()),
+                        &format!(
+                            "does not match the {} values of profile.time_s",
+                            s.time_s.len()
+                        ),
+                        "give one acceleration per time",
+                    ));
+                }
+                if s.time_s.len() < 2 {
+                    return Err(InvalidParameter::new(
+                        "profile.time_s",
+                        format!("{} value(s)", s.time_s.len()),
+                        "needs at least two samples",
+                        "give at least two (time_s, accel_mps2) points, or use kind = \"step\"",
+                    ));
+                }
+                for (i, (&t, &a)) in s.time_s.iter().zip(&s.accel_mps2).enumerate() {
+                    finite(&format!("profile.time_s[{i}]"), t)?;
+                    finite(&format!("profile.accel_mps2[{i}]"), a)?;
+                    if i > 0 && t <= s.time_s[i - 1] {
+                        return Err(InvalidParameter::new(
+                            &format!("profile.time_s[{i}]"),
+                            t,
+                            &format!("is not after the previous time {}", s.time_s[i - 1]),
+                            "times must increase strictly; remove duplicated or out-of-order samples",
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<(), InvalidParameter> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(InvalidParameter::new(
+            field,
+            v,
+            "is not a finite number",
+            "give a finite number",
+        ))
+    }
+}
+
+fn positive(field: &str, v: f64, fix: &str) -> Result<(), InvalidParameter> {
+    finite(field, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(InvalidParameter::new(
+            field,
+            v,
+            "must be greater than 0",
+            fix,
+        ))
+    }
+}
+
+fn non_negative(field: &str, v: f64, fix: &str) -> Result<(), InvalidParameter> {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err(InvalidParameter::new(field, v, "must not be negative", fix))
+    }
+}
+
+fn angle_limit(field: &str, rad: f64) -> Result<(), InvalidParameter> {
+    let deg = rad.to_degrees();
+    if deg.is_finite() && deg > 0.0 && deg < 90.0 {
+        Ok(())
+    } else {
+        Err(InvalidParameter::new(
+            field,
+            deg,
+            "must lie strictly between 0° and 90°",
+            "give an angle in degrees, e.g. 10",
+        ))
+    }
+}

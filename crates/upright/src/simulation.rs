@@ -1,0 +1,557 @@
+//! Running a scenario: the model is evaluated by [`Model::observe`], advanced by
+//! [`crate::integrator::rk4_step`], and stopped by the criteria and the
+//! [`StopRule`]. Losing balance is an [`Outcome`], not an error.
+
+use crate::controller::Controller;
+use crate::criteria::{Criterion, Direction, ALL_CRITERIA};
+use crate::dynamics::{self, Body};
+use crate::error::SimulationError;
+use crate::history::{self, History, Node};
+use crate::integrator::{locate_crossing, rk4_step};
+use crate::outcome::{
+    CriterionResult, Crossing, EndReason, Outcome, Peaks, Range, SimulationResult,
+};
+use crate::profile::{Profile, Side};
+use crate::scenario::Scenario;
+use crate::trajectory::{Trajectory, STIFFNESS_MIN_THETA_RAD};
+
+/// Crossings are located to a bracket narrower than this [s].
+pub const CROSSING_TOLERANCE_S: f64 = 1e-10;
+
+/// When a run stops, besides reaching `duration_s`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StopRule {
+    /// Stop at foot-off (the earliest criterion): fastest; later criteria read `None`.
+    FootOff,
+    /// Go on until every enabled criterion has fired, so each reports when it would
+    /// have fired. The model past foot-off assumes the foot stays flat.
+    #[default]
+    AllCriteria,
+}
+
+/// How to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RunOptions {
+    /// Record the trajectory (off for sweeps).
+    pub record_trajectory: bool,
+    /// When to stop.
+    pub stop: StopRule,
+}
+
+/// Everything the model computes at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Vehicle acceleration a [m/s²].
+    pub accel_mps2: f64,
+    /// Floor acceleration along the facing direction a_b = f·a [m/s²].
+    pub accel_body_mps2: f64,
+    /// Passive torque K·θ + B·ω [N·m].
+    pub passive_nm: f64,
+    /// Active torque the controller demands [N·m].
+    pub active_demand_nm: f64,
+    /// Total demanded, passive + active [N·m].
+    pub demand_nm: f64,
+    /// Total ankle torque after the strength limit [N·m].
+    pub ankle_nm: f64,
+    /// θ̈ [rad/s²].
+    pub alpha_radps2: f64,
+    /// Vertical ground force F_z [N].
+    pub fz_n: f64,
+    /// Extrapolated centre of mass [m].
+    pub xcom_m: f64,
+}
+
+/// The scenario turned into the constants the inner loop needs.
+#[derive(Debug, Clone)]
+pub struct Model<'a> {
+    body: Body,
+    facing_sign: f64,
+    stiffness: f64,
+    damping: f64,
+    max_torque: f64,
+    controller: &'a Controller,
+    /// When the controller starts to act [s].
+    controller_onset_s: f64,
+    profile: &'a Profile,
+    toe_m: f64,
+    heel_m: f64,
+    forward_limit_rad: f64,
+    backward_limit_rad: f64,
+}
+
+impl<'a> Model<'a> {
+    /// Precomputes the model of a (validated) scenario.
+    pub fn new(s: &'a Scenario) -> Model<'a> {
+        let controller_onset_s = match &s.controller {
+            Controller::None => f64::INFINITY,
+            Controller::DelayedPd(pd) => pd.onset_s,
+            Controller::Report(r) => s
+                .profile
+                .start_s()
+                .map_or(f64::INFINITY, |t0| t0 + r.reaction_time_s),
+        };
+        Model {
+            body: Body::of(&s.passenger),
+            facing_sign: s.passenger.facing.sign(),
+            stiffness: s.ankle.passive_stiffness_nm_per_rad,
+            damping: s.ankle.passive_damping_nms_per_rad,
+            max_torque: s.ankle.max_torque_nm.unwrap_or(f64::INFINITY),
+            controller: &s.controller,
+            controller_onset_s,
+            profile: &s.profile,
+            toe_m: s.ankle.toe_m,
+            heel_m: s.ankle.heel_m,
+            forward_limit_rad: s.criteria.forward_limit_rad,
+            backward_limit_rad: s.criteria.backward_limit_rad,
+        }
+    }
+
+    /// The pendulum constants.
+    pub fn body(&self) -> &Body {
+        &self.body
+    }
+
+    /// Evaluates the model at time `t` (one-sided limit `side`) in state (θ, ω).
+    /// `history` supplies delayed states.
+    #[inline]
+    pub fn observe(
+        &self,
+        t: f64,
+        side: Side,
+        theta: f64,
+        omega: f64,
+        history: &mut History,
+    ) -> Observation {
+        let accel_mps2 = self.profile.accel_mps2(t, side);
+        let accel_body_mps2 = self.facing_sign * accel_mps2;
+        let passive_nm = self.stiffness * theta + self.damping * omega;
+        let on =
+            t > self.controller_onset_s || (t == self.controller_onset_s && side == Side::Right);
+        let active_demand_nm = if !on {
+            0.0
+        } else {
+            match self.controller {
+                Controller::None => 0.0,
+                Controller::DelayedPd(pd) => {
+                    let (th_d, om_d) = if pd.delay_s > 0.0 {
+                        history.at(t - pd.delay_s)
+                    } else {
+                        (theta, omega)
+                    };
+                    pd.gain_nm_per_rad * th_d + pd.damping_nms_per_rad * om_d
+                }
+                Controller::Report(r) => r.gain_nm_per_rad(theta, omega) * theta,
+            }
+        };
+        let demand_nm = passive_nm + active_demand_nm;
+        let ankle_nm = demand_nm.clamp(-self.max_torque, self.max_torque);
+        let sc = theta.sin_cos();
+        let alpha_radps2 =
+            dynamics::angular_acceleration_radps2(&self.body, sc, accel_body_mps2, ankle_nm);
+        Observation {
+            accel_mps2,
+            accel_body_mps2,
+            passive_nm,
+            active_demand_nm,
+            demand_nm,
+            ankle_nm,
+            alpha_radps2,
+            fz_n: dynamics::vertical_force_n(&self.body, sc, omega, alpha_radps2),
+            xcom_m: dynamics::xcom_m(&self.body, sc, omega, accel_body_mps2),
+        }
+    }
+
+    /// The criterion's (forward, backward) signals: negative while balanced, ≥ 0 once
+    /// it fires (docs/criteria.md, eqs. C1–C4).
+    #[inline]
+    pub fn signals(&self, criterion: Criterion, theta: f64, o: &Observation) -> (f64, f64) {
+        match criterion {
+            Criterion::Angle => (
+                theta - self.forward_limit_rad,
+                -theta - self.backward_limit_rad,
+            ),
+            Criterion::Cop => (
+                o.ankle_nm - o.fz_n * self.toe_m,
+                -o.ankle_nm - o.fz_n * self.heel_m,
+            ),
+            Criterion::Xcom => (o.xcom_m - self.toe_m, -o.xcom_m - self.heel_m),
+            Criterion::Torque => (
+                o.demand_nm - self.max_torque,
+                -o.demand_nm - self.max_torque,
+            ),
+        }
+    }
+
+    /// Share of each limit a criterion has used at the peaks (1 = at the limit).
+    fn usage(&self, criterion: Criterion, p: &Peaks) -> (f64, f64) {
+        let (hi, lo, fwd, bwd) = match criterion {
+            Criterion::Angle => (
+                p.theta_rad.max.value,
+                p.theta_rad.min.value,
+                self.forward_limit_rad,
+                self.backward_limit_rad,
+            ),
+            Criterion::Cop => (
+                p.cop_m.max.value,
+                p.cop_m.min.value,
+                self.toe_m,
+                self.heel_m,
+            ),
+            Criterion::Xcom => (
+                p.xcom_m.max.value,
+                p.xcom_m.min.value,
+                self.toe_m,
+                self.heel_m,
+            ),
+            Criterion::Torque => (
+                p.torque_demand_nm.max.value,
+                p.torque_demand_nm.min.value,
+                self.max_torque,
+                self.max_torque,
+            ),
+        };
+        ((hi / fwd).max(0.0), (-lo / bwd).max(0.0))
+    }
+
+    /// Times where the input or a delayed copy of it has a corner or a jump, in
+    /// (0, duration): the profile's breakpoints and the controller onset, and with a
+    /// feedback delay d also those plus d and plus 2d (where the jump reappears, one
+    /// derivative smoother each time). Steps end exactly on them.
+    fn breakpoints(&self, s: &Scenario) -> Vec<f64> {
+        let mut base = s.profile.breakpoints();
+        if self.controller_onset_s.is_finite() {
+            base.push(self.controller_onset_s);
+        }
+        let d = s.controller.delay_s();
+        let mut all = base.clone();
+        if d > 0.0 {
+            all.extend(base.iter().map(|b| b + d));
+            all.extend(base.iter().map(|b| b + 2.0 * d));
+        }
+        let merge = merge_tolerance_s(s.time_step_s);
+        all.retain(|&b| b > merge && b < s.duration_s - merge);
+        all.sort_by(f64::total_cmp);
+        all.dedup_by(|b, a| *b - *a <= merge);
+        all
+    }
+}
+
+/// Breakpoints closer than this to a grid point or each other are merged [s].
+fn merge_tolerance_s(dt: f64) -> f64 {
+    dt * 1e-6
+}
+
+/// Reusable buffers, so that sweeps allocate once per thread.
+#[derive(Debug, Default, Clone)]
+pub struct Workspace {
+    history: History,
+    trajectory: Trajectory,
+}
+
+/// Runs a scenario with fresh buffers. See [`simulate_in`].
+pub fn simulate(
+    scenario: &Scenario,
+    options: &RunOptions,
+) -> Result<SimulationResult, SimulationError> {
+    simulate_in(&mut Workspace::default(), scenario, options)
+}
+
+struct Tracker {
+    peaks: Peaks,
+}
+
+impl Tracker {
+    fn new(t: f64, theta: f64, o: &Observation) -> Tracker {
+        Tracker {
+            peaks: Peaks {
+                theta_rad: Range::at(theta, t),
+                ankle_torque_nm: Range::at(o.ankle_nm, t),
+                torque_demand_nm: Range::at(o.demand_nm, t),
+                cop_m: Range::at(o.ankle_nm / o.fz_n, t),
+                xcom_m: Range::at(o.xcom_m, t),
+            },
+        }
+    }
+
+    #[inline]
+    fn include(&mut self, t: f64, theta: f64, o: &Observation) {
+        let p = &mut self.peaks;
+        p.theta_rad.include(theta, t);
+        p.ankle_torque_nm.include(o.ankle_nm, t);
+        p.torque_demand_nm.include(o.demand_nm, t);
+        p.cop_m.include(o.ankle_nm / o.fz_n, t);
+        p.xcom_m.include(o.xcom_m, t);
+    }
+}
+
+fn record(traj: &mut Trajectory, damping: f64, t: f64, theta: f64, omega: f64, o: &Observation) {
+    let stiffness = if theta.abs() >= STIFFNESS_MIN_THETA_RAD {
+        (o.ankle_nm - damping * omega) / theta
+    } else {
+        f64::NAN
+    };
+    traj.push([
+        t,
+        o.accel_mps2,
+        theta,
+        omega,
+        o.ankle_nm,
+        o.passive_nm,
+        o.ankle_nm - o.passive_nm,
+        stiffness,
+        o.ankle_nm / o.fz_n,
+        o.xcom_m,
+    ]);
+}
+
+/// Runs a scenario, reusing `ws`'s buffers.
+///
+/// The scenario is validated first. The step is `time_step_s`, shortened so that
+/// every breakpoint (profile corners and jumps, controller onset and their delayed
+/// copies) falls on a step end. After each step every enabled criterion's signals
+/// are checked; a sign change is located inside the step on the Hermite dense
+/// output to [`CROSSING_TOLERANCE_S`].
+pub fn simulate_in(
+    ws: &mut Workspace,
+    s: &Scenario,
+    options: &RunOptions,
+) -> Result<SimulationResult, SimulationError> {
+    s.validate()?;
+    let model = Model::new(s);
+    let breakpoints = model.breakpoints(s);
+    let dt = s.time_step_s;
+    let duration = s.duration_s;
+    let merge = merge_tolerance_s(dt);
+    let enabled: Vec<Criterion> = s.criteria.enabled.clone();
+
+    let history = &mut ws.history;
+    history.clear();
+    let traj = &mut ws.trajectory;
+    traj.clear();
+
+    let (mut theta, mut omega) = (s.initial.theta_rad, s.initial.omega_radps);
+    history.push(Node {
+        t: 0.0,
+        theta,
+        omega,
+        alpha_left: 0.0,
+        alpha_right: 0.0,
+    });
+    let mut obs = model.observe(0.0, Side::Right, theta, omega, history);
+    {
+        let n0 = history.last_mut();
+        n0.alpha_left = obs.alpha_radps2;
+        n0.alpha_right = obs.alpha_radps2;
+    }
+    if options.record_trajectory {
+        record(traj, model.damping, 0.0, theta, omega, &obs);
+    }
+    let mut tracker = Tracker::new(0.0, theta, &obs);
+    let mut crossings: [Option<Crossing>; 4] = [None; 4];
+    let mut foot_off: Option<(f64, Criterion, Direction)> = None;
+    // Signals at the start of the current step, per enabled criterion.
+    let mut sig: Vec<(f64, f64)> = enabled
+        .iter()
+        .map(|&c| model.signals(c, theta, &obs))
+        .collect();
+    // A criterion already past its limit at t = 0 fires at 0.
+    for (k, &c) in enabled.iter().enumerate() {
+        let (f, b) = sig[k];
+        if f >= 0.0 || b >= 0.0 {
+            let direction = if f >= 0.0 {
+                Direction::Forward
+            } else {
+                Direction::Backward
+            };
+            crossings[c.index()] = Some(Crossing {
+                time_s: 0.0,
+                direction,
+            });
+            if foot_off.is_none() {
+                foot_off = Some((0.0, c, direction));
+            }
+        }
+    }
+
+    let mut t = 0.0;
+    let mut grid = 0usize;
+    let mut next_bp = 0usize;
+    let mut end_reason = EndReason::Duration;
+
+    'run: while t < duration {
+        if foot_off.is_some() && options.stop == StopRule::FootOff {
+            end_reason = EndReason::FootOff;
+            break;
+        }
+        if !enabled.is_empty() && enabled.iter().all(|c| crossings[c.index()].is_some()) {
+            end_reason = EndReason::AllCriteria;
+            break;
+        }
+        // The next step end: the next grid point, or an earlier breakpoint.
+        let t_grid = ((grid + 1) as f64 * dt).min(duration);
+        let (t1, on_grid, at_bp) = match breakpoints.get(next_bp) {
+            Some(&b) if b < t_grid - merge => (b, false, true),
+            Some(&b) if b <= t_grid + merge => (b, true, true),
+            _ => (t_grid, true, false),
+        };
+        if at_bp {
+            next_bp += 1;
+        }
+        if on_grid {
+            grid += 1;
+        }
+        let h = t1 - t;
+        let start = *history
+            .nodes()
+            .last()
+            .expect("history starts with the initial state");
+        let (th1, om1) = rk4_step(
+            t,
+            h,
+            (theta, omega),
+            obs.alpha_radps2,
+            |tt, side, th, om| model.observe(tt, side, th, om, history).alpha_radps2,
+        );
+        if !(th1.is_finite() && om1.is_finite()) {
+            return Err(SimulationError::NonFinite {
+                time_s: t1,
+                theta_rad: th1,
+                omega_radps: om1,
+            });
+        }
+        let obs_left = model.observe(t1, Side::Left, th1, om1, history);
+        let end = Node {
+            t: t1,
+            theta: th1,
+            omega: om1,
+            alpha_left: obs_left.alpha_radps2,
+            alpha_right: obs_left.alpha_radps2,
+        };
+        history.push(end);
+
+        // Criteria over (t, t1].
+        let mut step_foot_off: Option<(f64, Criterion, Direction, f64, f64, Observation)> = None;
+        for (k, &c) in enabled.iter().enumerate() {
+            let (f1, b1) = model.signals(c, th1, &obs_left);
+            let (f0, b0) = sig[k];
+            sig[k] = (f1, b1);
+            if crossings[c.index()].is_some() {
+                continue;
+            }
+            let mut best: Option<(f64, Direction)> = None;
+            for (g0, g1, dir, sign) in [
+                (f0, f1, Direction::Forward, 0usize),
+                (b0, b1, Direction::Backward, 1usize),
+            ] {
+                if g1 < 0.0 {
+                    continue;
+                }
+                let tc = if g0 >= 0.0 {
+                    t
+                } else {
+                    locate_crossing(
+                        |tau| {
+                            let (th, om) = history::interpolate(&start, &end, tau);
+                            let o = model.observe(tau, Side::Right, th, om, history);
+                            let (sf, sb) = model.signals(c, th, &o);
+                            if sign == 0 {
+                                sf
+                            } else {
+                                sb
+                            }
+                        },
+                        t,
+                        g0,
+                        t1,
+                        g1,
+                        CROSSING_TOLERANCE_S,
+                    )
+                };
+                if best.is_none_or(|(tb, _)| tc < tb) {
+                    best = Some((tc, dir));
+                }
+            }
+            if let Some((tc, direction)) = best {
+                crossings[c.index()] = Some(Crossing {
+                    time_s: tc,
+                    direction,
+                });
+                if foot_off.is_none() && step_foot_off.as_ref().is_none_or(|x| tc < x.0) {
+                    let (th, om) = if tc <= t {
+                        (start.theta, start.omega)
+                    } else {
+                        history::interpolate(&start, &end, tc)
+                    };
+                    let o = model.observe(tc, Side::Right, th, om, history);
+                    step_foot_off = Some((tc, c, direction, th, om, o));
+                }
+            }
+        }
+        if let Some((tc, c, direction, th, _om, o)) = step_foot_off {
+            tracker.include(tc, th, &o);
+            foot_off = Some((tc, c, direction));
+        } else if foot_off.is_none() {
+            tracker.include(t1, th1, &obs_left);
+        }
+
+        // The right limit at a breakpoint, for the next step and the record.
+        obs = if at_bp {
+            let o = model.observe(t1, Side::Right, th1, om1, history);
+            history.last_mut().alpha_right = o.alpha_radps2;
+            for (k, &c) in enabled.iter().enumerate() {
+                sig[k] = model.signals(c, th1, &o);
+            }
+            if foot_off.is_none() {
+                tracker.include(t1, th1, &o);
+            }
+            o
+        } else {
+            obs_left
+        };
+        if options.record_trajectory {
+            record(traj, model.damping, t1, th1, om1, &obs);
+        }
+        t = t1;
+        theta = th1;
+        omega = om1;
+        if theta.abs() >= std::f64::consts::FRAC_PI_2 {
+            end_reason = EndReason::Fell;
+            break 'run;
+        }
+        if obs.fz_n <= 0.0 {
+            end_reason = EndReason::Unloaded;
+            break 'run;
+        }
+    }
+
+    let peaks = tracker.peaks;
+    let criteria = ALL_CRITERIA
+        .iter()
+        .filter(|c| enabled.contains(c))
+        .map(|&c| {
+            let (usage_forward, usage_backward) = model.usage(c, &peaks);
+            CriterionResult {
+                criterion: c,
+                crossing: crossings[c.index()],
+                usage_forward,
+                usage_backward,
+            }
+        })
+        .collect();
+    let outcome = match foot_off {
+        None => Outcome::Balanced,
+        Some((time_s, criterion, direction)) => Outcome::LostBalance {
+            time_s,
+            criterion,
+            direction,
+        },
+    };
+    Ok(SimulationResult {
+        outcome,
+        criteria,
+        peaks,
+        end_s: t,
+        end_reason,
+        trajectory: options.record_trajectory.then(|| traj.clone()),
+    })
+}
