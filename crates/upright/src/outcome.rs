@@ -34,7 +34,7 @@ impl Outcome {
 /// The first time a criterion fired.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Crossing {
-    /// Time [s], located to better than 1e-9 s within the step.
+    /// Time [s], located within the step to a bracket of 1e-12 s.
     pub time_s: f64,
     /// Direction.
     pub direction: Direction,

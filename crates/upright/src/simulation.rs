@@ -16,7 +16,7 @@ use crate::scenario::Scenario;
 use crate::trajectory::{Trajectory, STIFFNESS_MIN_THETA_RAD};
 
 /// Crossings are located to a bracket narrower than this [s].
-pub const CROSSING_TOLERANCE_S: f64 = 1e-10;
+pub const CROSSING_TOLERANCE_S: f64 = 1e-12;
 
 /// When a run stops, besides reaching `duration_s`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -1,1 +1,13 @@
+//! upright's integration tests: one binary, one module per concern.
+//!
+//! - `physics`: closed-form limits, conservation laws and symmetries the model must
+//!   obey whatever its parameters (these cannot be tuned to pass).
+//! - `accuracy`: convergence order and agreement with a much finer reference.
+//! - `behaviour`: controllers, criteria, profiles and outputs do what their docs say.
+//! - `validation`: bad input is refused with the field, the value and the fix.
 
+mod accuracy;
+mod behaviour;
+mod common;
+mod physics;
+mod validation;

@@ -1,0 +1,100 @@
+//! Numerical accuracy: convergence order and agreement with a tight reference.
+
+use crate::common::{foot_off, with_step};
+use upright::reference;
+use upright::{Controller, Profile, ReportController, Step};
+
+/// RK4 with stage-time evaluation of input and delayed state, steps aligned with
+/// every breakpoint, and Hermite history: the foot-off time converges at fourth
+/// order. Catches input held over a step (first order), linear history
+/// interpolation (second order) and unaligned corners.
+#[test]
+fn foot_off_time_converges_at_fourth_order() {
+    let s = reference::delayed_pd_smooth();
+    let steps = [0.04, 0.02, 0.01, 0.005];
+    let t_ref = foot_off(&with_step(&s, 0.000_625));
+    let errors: Vec<f64> = steps
+        .iter()
+        .map(|&dt| (foot_off(&with_step(&s, dt)) - t_ref).abs())
+        .collect();
+    // Over the whole range (three halvings) the order is 4; each single halving is
+    // within pre-asymptotic noise of it. A first-, second- or third-order defect
+    // anywhere would pull the average to its own order.
+    let average = (errors[0] / errors[3]).log2() / 3.0;
+    assert!(
+        (3.8..4.3).contains(&average),
+        "average order {average}; errors {errors:?}"
+    );
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(
+            (3.4..4.8).contains(&order),
+            "observed order {order}; errors {errors:?}"
+        );
+    }
+}
+
+fn assert_close_to_fine_reference(s: &upright::Scenario, tol_s: f64) -> f64 {
+    let coarse = foot_off(s);
+    let fine = foot_off(&with_step(s, s.time_step_s / 100.0));
+    let diff = (coarse - fine).abs();
+    assert!(
+        diff < tol_s,
+        "foot-off {coarse} vs reference {fine}: {diff} s"
+    );
+    diff
+}
+
+/// At the default step the foot-off time agrees with RK4 at a 100× smaller step to
+/// far better than 1 ms, for delayed PD with and without the strength limit clamping.
+#[test]
+fn default_step_agrees_with_a_100x_finer_reference() {
+    assert_close_to_fine_reference(&reference::delayed_pd_braking(), 1e-6);
+    assert_close_to_fine_reference(&reference::clamped_braking(), 1e-6);
+}
+
+/// The clamped case really clamps before foot-off (otherwise the test above would
+/// not cover the strength limit).
+#[test]
+fn clamped_reference_reaches_its_strength_limit() {
+    let mut s = reference::clamped_braking();
+    let foot_off = foot_off(&s);
+    s.criteria = upright::Criteria::new(&[upright::Criterion::Torque]);
+    let r = crate::common::run(&s);
+    let torque = r
+        .criterion(upright::Criterion::Torque)
+        .unwrap()
+        .crossing
+        .unwrap()
+        .time_s;
+    assert!(
+        torque < foot_off - 0.1,
+        "clamp at {torque} s, foot-off {foot_off} s"
+    );
+    let tr = r.trajectory.unwrap();
+    assert!(tr.ankle_torque_nm.iter().all(|t| t.abs() <= 120.0));
+}
+
+/// A step jump that falls between grid points is not smeared: the step is split at
+/// the jump and each side is sampled from its own side.
+#[test]
+fn off_grid_jump_is_integrated_exactly() {
+    let mut s = reference::delayed_pd_braking();
+    s.profile = Profile::Step(Step {
+        onset_s: 0.503_7,
+        accel_mps2: -1.5,
+        duration_s: Some(1.234_5),
+    });
+    assert_close_to_fine_reference(&s, 1e-7);
+}
+
+/// The report's controller (state-dependent, kinked gains) also agrees with a fine
+/// reference at the default step.
+#[test]
+fn report_controller_agrees_with_a_fine_reference() {
+    let mut s = reference::delayed_pd_braking();
+    s.ankle.passive_stiffness_nm_per_rad = upright::ankle::REPORT_STIFFNESS_NM_PER_RAD;
+    s.controller = Controller::Report(ReportController::default());
+    s.criteria = upright::Criteria::new(&[upright::Criterion::Cop]);
+    assert_close_to_fine_reference(&s, 1e-5);
+}

@@ -1,0 +1,1 @@
+//! Controllers, criteria, profiles and outputs do what their documentation says.

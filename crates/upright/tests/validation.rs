@@ -1,0 +1,1 @@
+//! Bad input is refused with the field, the value and the fix.
