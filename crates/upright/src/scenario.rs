@@ -8,10 +8,12 @@ use crate::passenger::Passenger;
 use crate::profile::{Profile, ProfilePreset};
 use serde::{Deserialize, Serialize};
 
-/// Default integration step [s]: 1 ms. Our choice: at 1 ms the foot-off time agrees
-/// with a 100× finer reference to well under 1 µs on the reference cases
-/// (docs/validation.md), and the trajectory is smooth enough for plots.
-pub const TIME_STEP_DEFAULT_S: f64 = 0.001;
+/// Default integration step [s]: 5 ms, or the feedback delay if that is shorter.
+/// Our choice: at 5 ms the foot-off time agrees with a 500× finer reference to within
+/// 1 µs on every reference case, clamped and report-controller cases included
+/// (docs/validation.md), 1000× inside the 1 ms requirement, at a fifth of the cost of
+/// 1 ms; 200 samples per second still draw smooth figures.
+pub const TIME_STEP_DEFAULT_S: f64 = 0.005;
 /// Shortest default run [s].
 pub const DURATION_MIN_DEFAULT_S: f64 = 5.0;
 /// Time simulated after the profile settles, by default [s].
@@ -50,6 +52,17 @@ pub struct Scenario {
     pub initial: InitialState,
 }
 
+/// Default integration step for a controller: [`TIME_STEP_DEFAULT_S`], shortened to
+/// the feedback delay when that is shorter (the step must not exceed the delay).
+pub fn default_time_step_s(controller: &Controller) -> f64 {
+    let d = controller.delay_s();
+    if d > 0.0 {
+        TIME_STEP_DEFAULT_S.min(d)
+    } else {
+        TIME_STEP_DEFAULT_S
+    }
+}
+
 /// Default run length for a profile: at least 5 s, and 2 s past the time the
 /// profile settles to its final value.
 pub fn default_duration_s(profile: &Profile) -> f64 {
@@ -59,12 +72,13 @@ pub fn default_duration_s(profile: &Profile) -> f64 {
 impl Scenario {
     /// A scenario with every default for this passenger and profile.
     pub fn new(passenger: Passenger, profile: Profile) -> Scenario {
+        let controller = Controller::default_for(&passenger);
         Scenario {
             ankle: Ankle::default_for(&passenger),
-            controller: Controller::default_for(&passenger),
+            time_step_s: default_time_step_s(&controller),
+            controller,
             criteria: Criteria::default(),
             duration_s: default_duration_s(&profile),
-            time_step_s: TIME_STEP_DEFAULT_S,
             initial: InitialState::default(),
             passenger,
             profile,

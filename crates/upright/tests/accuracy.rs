@@ -46,11 +46,17 @@ fn assert_close_to_fine_reference(s: &upright::Scenario, tol_s: f64) -> f64 {
 }
 
 /// At the default step the foot-off time agrees with RK4 at a 100× smaller step to
-/// far better than 1 ms, for delayed PD with and without the strength limit clamping.
+/// far better than 1 ms (the requirement), for delayed PD with and without the
+/// strength limit clamping. The clamp's onset is a kink the steps cannot be aligned
+/// with, so that case is only second order: ≈ 7e-7 s at 5 ms.
 #[test]
 fn default_step_agrees_with_a_100x_finer_reference() {
-    assert_close_to_fine_reference(&reference::delayed_pd_braking(), 1e-6);
-    assert_close_to_fine_reference(&reference::clamped_braking(), 1e-6);
+    assert_eq!(
+        reference::delayed_pd_braking().time_step_s,
+        upright::scenario::TIME_STEP_DEFAULT_S
+    );
+    assert_close_to_fine_reference(&reference::delayed_pd_braking(), 1e-8);
+    assert_close_to_fine_reference(&reference::clamped_braking(), 1e-5);
 }
 
 /// The clamped case really clamps before foot-off (otherwise the test above would

@@ -29,7 +29,7 @@ fn delayed_pd_applies_the_delayed_state() {
         assert!((tr.active_torque_nm[i] - expected).abs() < 1e-9 * expected.abs().max(1.0));
         checked += 1;
     }
-    assert!(checked > 500);
+    assert!(checked > 100, "{checked} nodes checked");
 }
 
 /// Before its onset the delayed-PD controller delivers nothing.
