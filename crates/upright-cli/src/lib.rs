@@ -1,5 +1,23 @@
 //! The `upright` command's glue: argument types, scenario loading, output writing
 //! and figures. No physics here; it all lives in the `upright` library crate.
 
+pub mod args;
 pub mod atomic;
+pub mod commands;
+pub mod error;
 pub mod plot;
+pub mod summary;
+pub mod trajectory_csv;
+
+use args::{Cli, Command};
+use error::CliResult;
+
+/// Runs a parsed command line.
+pub fn run(cli: &Cli) -> CliResult {
+    match &cli.command {
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Reproduce(a) => commands::reproduce::run(a),
+        Command::Presets => commands::presets::run(),
+        Command::Check(a) => commands::check::run(a),
+    }
+}

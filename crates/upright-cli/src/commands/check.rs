@@ -1,0 +1,34 @@
+//! `upright check`: validate a scenario without running it.
+
+use crate::args::CheckArgs;
+use crate::error::CliResult;
+use crate::summary::describe_model;
+
+/// Runs the command.
+pub fn run(args: &CheckArgs) -> CliResult {
+    let loaded = super::simulate::load(Some(&args.scenario), &args.set, None)?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
+    let s = &loaded.scenario;
+    println!("{}: ok", args.scenario.display());
+    println!(
+        "  passenger {} facing {}; profile {}",
+        loaded.passenger_label,
+        s.passenger.facing.name(),
+        loaded.profile_label
+    );
+    println!("  {}", describe_model(s));
+    println!(
+        "  criteria {}; {} s at {} s steps",
+        s.criteria
+            .enabled
+            .iter()
+            .map(|c| c.name())
+            .collect::<Vec<_>>()
+            .join(", "),
+        s.duration_s,
+        s.time_step_s
+    );
+    Ok(())
+}

@@ -1,0 +1,6 @@
+//! One module per subcommand.
+
+pub mod check;
+pub mod presets;
+pub mod reproduce;
+pub mod simulate;

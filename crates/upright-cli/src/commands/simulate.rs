@@ -1,0 +1,94 @@
+//! `upright simulate`.
+
+use crate::args::SimulateArgs;
+use crate::error::{CliError, CliResult};
+use crate::plot::{write_figures, FigureInput};
+use crate::summary::{human, Summary};
+use crate::trajectory_csv::write_trajectory_csv;
+use anyhow::Context;
+use upright::scenario_file::{load_file, load_str, LoadedScenario, Override};
+use upright::{simulate, RunOptions, StopRule};
+
+/// Parses `--set` values.
+pub fn parse_overrides(set: &[String]) -> CliResult<Vec<Override>> {
+    set.iter()
+        .map(|s| Override::parse(s).map_err(|e| CliError::Input(format!("--set {s}: {e}"))))
+        .collect()
+}
+
+/// Loads the scenario named on the command line (or the built-in default), with
+/// `--set` overrides and `--profile-csv`.
+pub fn load(
+    scenario: Option<&std::path::Path>,
+    set: &[String],
+    profile_csv: Option<&std::path::Path>,
+) -> CliResult<LoadedScenario> {
+    let mut overrides = parse_overrides(set)?;
+    if let Some(csv) = profile_csv {
+        let abs = std::path::absolute(csv).unwrap_or_else(|_| csv.to_path_buf());
+        let mut t = toml::Table::new();
+        t.insert("kind".into(), "samples".into());
+        t.insert("csv".into(), abs.display().to_string().into());
+        overrides.push(Override {
+            key: "profile".into(),
+            value: toml::Value::Table(t),
+        });
+    }
+    let loaded = match scenario {
+        Some(path) => load_file(path, &overrides)?,
+        None => {
+            let default =
+                upright::scenario_presets::ScenarioPreset::find("default").expect("built-in");
+            load_str(default.toml, None, &overrides)?
+        }
+    };
+    Ok(loaded)
+}
+
+/// Runs the command.
+pub fn run(args: &SimulateArgs) -> CliResult {
+    let loaded = load(
+        args.scenario.as_deref(),
+        &args.set,
+        args.profile_csv.as_deref(),
+    )?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
+    let record = args.trajectory.is_some() || args.plot.is_some();
+    let result = simulate(
+        &loaded.scenario,
+        &RunOptions {
+            record_trajectory: record,
+            stop: StopRule::AllCriteria,
+        },
+    )?;
+    if let Some(path) = &args.trajectory {
+        let tr = result.trajectory.as_ref().expect("recorded");
+        write_trajectory_csv(path, tr)
+            .with_context(|| format!("writing the trajectory to {}", path.display()))?;
+    }
+    if let Some(dir) = &args.plot {
+        let input = FigureInput {
+            label: &loaded.name,
+            scenario: &loaded.scenario,
+            result: &result,
+            measured_foot_off_s: loaded.measured_foot_off_s,
+        };
+        let written = write_figures(dir, &loaded.name, &input)
+            .with_context(|| format!("writing figures to {}", dir.display()))?;
+        if !args.json {
+            eprintln!("wrote {} figures to {}", written.len(), dir.display());
+        }
+    }
+    if args.json {
+        let summary = Summary::new(&loaded, &result);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).context("serialising the summary")?
+        );
+    } else {
+        print!("{}", human(&loaded, &result));
+    }
+    Ok(())
+}

@@ -1,0 +1,239 @@
+//! Reading an acceleration log (CSV) into a [`Samples`] profile.
+//!
+//! Real logs come from data loggers, spreadsheets and CAN tools, so the reader
+//! accepts a byte-order mark, CRLF line endings, `#` comment lines and surrounding
+//! spaces, and an explicit unit in the header (`accel_g`, `accel_kmh_per_s`,
+//! `time_ms`). Everything else that is wrong is an error naming the line, the column,
+//! the value and the fix; things that are legal but suspicious are warnings.
+
+use crate::profile::Samples;
+use crate::units::GRAVITY_MPS2;
+use std::path::Path;
+use thiserror::Error;
+
+/// Accepted time columns and their factor to seconds.
+pub const TIME_COLUMNS: [(&str, f64); 3] = [("time_s", 1.0), ("t_s", 1.0), ("time_ms", 1e-3)];
+/// Accepted acceleration columns and their factor to m/s².
+pub const ACCEL_COLUMNS: [(&str, f64); 3] = [
+    ("accel_mps2", 1.0),
+    ("accel_g", GRAVITY_MPS2),
+    ("accel_kmh_per_s", 1.0 / 3.6),
+];
+
+/// Largest |a| [m/s²] below which a column said to be in m/s² looks like it is in g:
+/// service accelerations are 1–4 m/s² (0.1–0.45 g).
+pub const LOOKS_LIKE_G_MPS2: f64 = 0.5;
+/// A gap larger than this many median steps draws a warning.
+pub const GAP_WARNING_FACTOR: f64 = 10.0;
+
+/// A CSV that cannot be used.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{location}: {message}. Fix: {fix}")]
+pub struct CsvError {
+    /// `file` or `file:line`.
+    pub location: String,
+    /// What is wrong.
+    pub message: String,
+    /// What to do.
+    pub fix: String,
+}
+
+/// A profile read from CSV, with warnings to show the user.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvProfile {
+    /// The samples, in s and m/s².
+    pub samples: Samples,
+    /// Suspicious but legal things, one line each.
+    pub warnings: Vec<String>,
+}
+
+/// Reads a CSV file (see the module docs).
+pub fn read_csv_profile(path: &Path) -> Result<CsvProfile, CsvError> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| CsvError {
+        location: name.clone(),
+        message: format!("cannot read the file ({e})"),
+        fix: "check the path (relative paths in a scenario file are relative to that file)".into(),
+    })?;
+    parse_csv_profile(&bytes, &name)
+}
+
+/// Parses CSV bytes; `name` is used in messages.
+pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvError> {
+    let err = |line: Option<u64>, message: String, fix: &str| CsvError {
+        location: match line {
+            Some(l) => format!("{name}:{l}"),
+            None => name.to_string(),
+        },
+        message,
+        fix: fix.to_string(),
+    };
+    let text = std::str::from_utf8(bytes).map_err(|_| {
+        err(
+            None,
+            "is not UTF-8 text".into(),
+            "export the log as plain UTF-8 CSV",
+        )
+    })?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    if text.trim().is_empty() {
+        return Err(err(
+            None,
+            "is empty".into(),
+            "give a header line `time_s,accel_mps2` and at least two rows",
+        ));
+    }
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let headers = reader
+        .headers()
+        .map_err(|e| {
+            err(
+                None,
+                format!("cannot read the header ({e})"),
+                "check the file is comma-separated",
+            )
+        })?
+        .clone();
+    let header_line = reader.position().line().max(1);
+    let names: Vec<String> = headers.iter().map(|h| h.to_ascii_lowercase()).collect();
+    let find = |cols: &[(&'static str, f64)]| {
+        cols.iter()
+            .find_map(|(c, f)| names.iter().position(|n| n == c).map(|i| (i, *c, *f)))
+    };
+    let accepted =
+        |cols: &[(&str, f64)]| cols.iter().map(|(c, _)| *c).collect::<Vec<_>>().join(", ");
+    if names.iter().all(|n| n.parse::<f64>().is_ok()) {
+        return Err(err(
+            Some(header_line),
+            format!(
+                "the first line `{}` looks like data, not a header",
+                headers.iter().collect::<Vec<_>>().join(",")
+            ),
+            "add a header line `time_s,accel_mps2` (or accel_g, accel_kmh_per_s for other units)",
+        ));
+    }
+    let (ti, _tname, tf) = find(&TIME_COLUMNS).ok_or_else(|| {
+        err(
+            Some(header_line),
+            format!("no time column among {:?}", names),
+            &format!("name the time column one of: {}", accepted(&TIME_COLUMNS)),
+        )
+    })?;
+    let (ai, aname, af) = find(&ACCEL_COLUMNS).ok_or_else(|| {
+        err(
+            Some(header_line),
+            format!("no acceleration column among {:?}", names),
+            &format!(
+                "name the acceleration column one of: {} (the unit is part of the name)",
+                accepted(&ACCEL_COLUMNS)
+            ),
+        )
+    })?;
+    let mut time_s = Vec::new();
+    let mut accel_mps2 = Vec::new();
+    let mut lines = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            err(
+                None,
+                format!("unreadable row ({e})"),
+                "check quoting and separators",
+            )
+        })?;
+        let line = record.position().map_or(0, |p| p.line());
+        if record.iter().all(|f| f.is_empty()) {
+            continue;
+        }
+        let field = |i: usize, col: &str| -> Result<f64, CsvError> {
+            let raw = record.get(i).ok_or_else(|| {
+                err(
+                    Some(line),
+                    format!(
+                        "has {} field(s), the header has {}",
+                        record.len(),
+                        headers.len()
+                    ),
+                    &format!("give a value for `{col}` on every row"),
+                )
+            })?;
+            let v: f64 = raw.parse().map_err(|_| {
+                err(
+                    Some(line),
+                    format!("`{col}` = `{raw}` is not a number"),
+                    "use plain decimal numbers with a dot, e.g. -1.25",
+                )
+            })?;
+            if !v.is_finite() {
+                return Err(err(
+                    Some(line),
+                    format!("`{col}` = {raw} is not finite"),
+                    "remove or fill the missing sample",
+                ));
+            }
+            Ok(v)
+        };
+        let t = field(ti, &names[ti])? * tf;
+        let a = field(ai, &names[ai])? * af;
+        if let Some(&prev) = time_s.last() {
+            if t <= prev {
+                let what = if t == prev {
+                    "repeats"
+                } else {
+                    "goes back from"
+                };
+                return Err(err(
+                    Some(line),
+                    format!(
+                        "time {t} s {what} the previous row's {prev} s (line {})",
+                        lines.last().unwrap()
+                    ),
+                    "times must increase strictly: sort the log and drop duplicated rows",
+                ));
+            }
+        }
+        time_s.push(t);
+        accel_mps2.push(a);
+        lines.push(line);
+    }
+    if time_s.len() < 2 {
+        return Err(err(
+            None,
+            format!("has {} data row(s)", time_s.len()),
+            "give at least two rows, or use a `step` profile for a constant acceleration",
+        ));
+    }
+    let mut warnings = Vec::new();
+    let peak = accel_mps2.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    if aname == "accel_mps2" && peak > 0.0 && peak < LOOKS_LIKE_G_MPS2 {
+        warnings.push(format!(
+            "{name}: the largest |{aname}| is {peak} m/s², small for a vehicle; if the log is in g, name the column accel_g"
+        ));
+    }
+    let mut steps: Vec<f64> = time_s.windows(2).map(|w| w[1] - w[0]).collect();
+    let gaps: Vec<(usize, f64)> = {
+        steps.sort_by(f64::total_cmp);
+        let median = steps[steps.len() / 2];
+        time_s
+            .windows(2)
+            .enumerate()
+            .filter(|(_, w)| w[1] - w[0] > GAP_WARNING_FACTOR * median)
+            .map(|(i, w)| (lines[i + 1] as usize, w[1] - w[0]))
+            .collect()
+    };
+    if let Some(&(line, gap)) = gaps.first() {
+        warnings.push(format!(
+            "{name}:{line}: a gap of {gap} s, more than {GAP_WARNING_FACTOR}× the median step ({} gap(s) in all); \
+             upright interpolates linearly across it",
+            gaps.len()
+        ));
+    }
+    Ok(CsvProfile {
+        samples: Samples { time_s, accel_mps2 },
+        warnings,
+    })
+}
