@@ -1,1 +1,45 @@
+//! Tests of the `upright` command, run as a user would: one binary, one module per
+//! command or concern.
+//!
+//! - `simulate`: outputs (summary, JSON shape, CSV header, figures), overrides.
+//! - `files`: every example scenario runs; CSV profiles; `check`.
+//! - `errors`: exit statuses and messages for bad input; no partial output.
+//! - `reproduce`: the report's table and `presets`.
 
+mod errors;
+mod files;
+mod reproduce;
+mod simulate;
+
+use assert_cmd::Command;
+
+/// The `upright` binary, run from the workspace root (so `scenarios/` resolves).
+pub fn upright() -> Command {
+    let mut c = Command::cargo_bin("upright").expect("binary builds");
+    c.current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    c
+}
+
+/// Runs and returns stdout, asserting the exit status.
+pub fn stdout_of(c: &mut Command, status: i32) -> String {
+    let out = c.output().expect("runs");
+    assert_eq!(
+        out.status.code(),
+        Some(status),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8")
+}
+
+/// Runs and returns stderr, asserting the exit status.
+pub fn stderr_of(c: &mut Command, status: i32) -> String {
+    let out = c.output().expect("runs");
+    assert_eq!(
+        out.status.code(),
+        Some(status),
+        "stdout: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    String::from_utf8(out.stderr).expect("UTF-8")
+}

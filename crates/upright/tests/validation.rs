@@ -15,7 +15,8 @@ fn refused(s: &Scenario) -> upright::InvalidParameter {
 #[test]
 fn each_bad_value_names_its_field() {
     let base = reference::delayed_pd_braking();
-    let cases: Vec<(&str, Box<dyn Fn(&mut Scenario)>)> = vec![
+    type Breaker = Box<dyn Fn(&mut Scenario)>;
+    let cases: Vec<(&str, Breaker)> = vec![
         ("passenger.mass_kg", Box::new(|s| s.passenger.mass_kg = 0.0)),
         (
             "passenger.com_height_m",
