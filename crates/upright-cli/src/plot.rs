@@ -37,7 +37,7 @@ pub struct FigureInput<'a> {
     pub scenario: &'a Scenario,
     /// Must have `trajectory: Some(..)`.
     pub result: &'a SimulationResult,
-    /// Measured (volunteer) foot-off time [s], drawn as a second marker when given.
+    /// Measured (volunteer) foot-off time \[s\], drawn as a second marker when given.
     pub measured_foot_off_s: Option<f64>,
 }
 
@@ -65,7 +65,7 @@ pub fn write_figures(dir: &Path, stem: &str, input: &FigureInput) -> Result<Vec<
 // ---------------------------------------------------------------------------------
 // Files, backends, fonts, errors
 
-/// Image size [px], PNG and SVG alike.
+/// Image size \[px\], PNG and SVG alike.
 const SIZE: (u32, u32) = (900, 600);
 /// The one font family used; registered from the bundled file.
 const FONT: &str = "sans-serif";
@@ -156,7 +156,7 @@ struct Data<'a> {
     end_s: f64,
     outcome: Outcome,
     measured_s: Option<f64>,
-    /// The time axis [s].
+    /// The time axis \[s\].
     time_axis: (f64, f64),
 }
 
@@ -384,7 +384,7 @@ const MARGIN_PX: u32 = 12;
 const MARGIN_RIGHT_PX: u32 = 30;
 const Y_LABEL_AREA_PX: u32 = 78;
 const X_LABEL_AREA_PX: u32 = 50;
-/// Height of one row of marker text [px].
+/// Height of one row of marker text \[px\].
 const MARKER_ROW_PX: u32 = 19;
 const LEGEND_MARGIN_PX: u32 = 8;
 const LEGEND_SYMBOL_PX: u32 = 32;

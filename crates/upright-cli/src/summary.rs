@@ -12,27 +12,27 @@ pub struct Summary {
     pub scenario: String,
     /// "balanced" or "lost-balance".
     pub outcome: &'static str,
-    /// Foot-off time [s] or null.
+    /// Foot-off time \[s\] or null.
     pub foot_off_s: Option<f64>,
     /// "forward", "backward" or null.
     pub direction: Option<&'static str>,
     /// The criterion that fired first, or null.
     pub criterion: Option<&'static str>,
-    /// First crossing time [s] of each enabled criterion (null: never).
+    /// First crossing time \[s\] of each enabled criterion (null: never).
     pub criteria: BTreeMap<&'static str, Option<f64>>,
     /// Direction and share of its limit each enabled criterion used before foot-off.
     pub criteria_detail: BTreeMap<&'static str, CriterionDetail>,
-    /// Largest |θ| before foot-off, signed [deg].
+    /// Largest |θ| before foot-off, signed \[deg\].
     pub peak_theta_deg: f64,
-    /// Largest |ankle torque| before foot-off, signed [N·m].
+    /// Largest |ankle torque| before foot-off, signed \[N·m\].
     pub peak_ankle_torque_nm: f64,
-    /// Largest |centre of pressure| before foot-off, signed [m].
+    /// Largest |centre of pressure| before foot-off, signed \[m\].
     pub peak_cop_m: f64,
-    /// Largest |extrapolated CoM| before foot-off, signed [m].
+    /// Largest |extrapolated CoM| before foot-off, signed \[m\].
     pub peak_xcom_m: f64,
-    /// Measured foot-off from the scenario, if given [s].
+    /// Measured foot-off from the scenario, if given \[s\].
     pub measured_foot_off_s: Option<f64>,
-    /// Time the run ended [s], and why.
+    /// Time the run ended \[s\], and why.
     pub end_s: f64,
     /// Why it ended: duration, all-criteria, foot-off, fell, unloaded.
     pub end_reason: upright::EndReason,
@@ -42,9 +42,9 @@ pub struct Summary {
     pub profile: String,
     /// Controller kind.
     pub controller: &'static str,
-    /// Integration step [s].
+    /// Integration step \[s\].
     pub time_step_s: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration_s: f64,
     /// Warnings about the input.
     pub warnings: Vec<String>,
@@ -53,7 +53,7 @@ pub struct Summary {
 /// One criterion in the JSON summary.
 #[derive(Debug, Serialize)]
 pub struct CriterionDetail {
-    /// First crossing [s] or null.
+    /// First crossing \[s\] or null.
     pub time_s: Option<f64>,
     /// Its direction, or null.
     pub direction: Option<&'static str>,
@@ -68,9 +68,9 @@ pub struct CriterionDetail {
 pub struct PassengerSummary {
     /// Label (preset name or custom).
     pub label: String,
-    /// [kg]
+    /// \[kg\]
     pub mass_kg: f64,
-    /// [m]
+    /// \[m\]
     pub com_height_m: f64,
     /// "forward" or "backward".
     pub facing: &'static str,

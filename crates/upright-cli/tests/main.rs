@@ -6,6 +6,7 @@
 //! - `errors`: exit statuses and messages for bad input; no partial output.
 //! - `reproduce`: the report's table and `presets`.
 
+mod bad_input;
 mod errors;
 mod files;
 mod reproduce;

@@ -19,7 +19,7 @@ pub const PASSIVE_STIFFNESS_PER_MGL: f64 = 0.10;
 /// Default passive ankle damping as a multiple of M·g·L, in seconds: 0.064 s, the
 /// mean of the same two identifications (0.113 and 0.016 s).
 pub const PASSIVE_DAMPING_PER_MGL_S: f64 = 0.064;
-/// Default strength limit [N·m] on the total ankle torque: 200 N·m, the report's
+/// Default strength limit \[N·m\] on the total ankle torque: 200 N·m, the report's
 /// value (§2, after Anderson, Madigan & Nussbaum 2007).
 pub const MAX_TORQUE_DEFAULT_NM: f64 = 200.0;
 /// The report's ankle spring, 50 N·m/deg (its §3.1.3), in N·m/rad.
@@ -28,16 +28,16 @@ pub const REPORT_STIFFNESS_NM_PER_RAD: f64 = 50.0 * 180.0 / std::f64::consts::PI
 /// Ankle joint and foot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ankle {
-    /// Passive stiffness K [N·m/rad]: torque K·θ resisting the tilt.
+    /// Passive stiffness K \[N·m/rad\]: torque K·θ resisting the tilt.
     pub passive_stiffness_nm_per_rad: f64,
-    /// Passive damping B [N·m·s/rad]: torque B·ω resisting the tilt rate.
+    /// Passive damping B \[N·m·s/rad\]: torque B·ω resisting the tilt rate.
     pub passive_damping_nms_per_rad: f64,
-    /// Strength limit [N·m]: the TOTAL ankle torque (passive + active) is clamped
+    /// Strength limit \[N·m\]: the TOTAL ankle torque (passive + active) is clamped
     /// to ±this value. `None`: unlimited.
     pub max_torque_nm: Option<f64>,
-    /// Horizontal distance from the ankle forward to the toe [m].
+    /// Horizontal distance from the ankle forward to the toe \[m\].
     pub toe_m: f64,
-    /// Horizontal distance from the ankle back to the heel [m].
+    /// Horizontal distance from the ankle back to the heel \[m\].
     pub heel_m: f64,
 }
 
@@ -58,7 +58,7 @@ impl Ankle {
     }
 }
 
-/// Ankle-to-toe and ankle-to-heel distances [m] for a stature [m].
+/// Ankle-to-toe and ankle-to-heel distances \[m\] for a stature \[m\].
 pub fn foot_from_stature(stature_m: f64) -> (f64, f64) {
     let foot_m = FOOT_LENGTH_PER_STATURE * stature_m;
     (

@@ -1,6 +1,6 @@
 //! Muscle (active) controllers: a closed set, so an enum.
 //!
-//! Each controller returns the *active* ankle torque [N·m] that the muscles demand;
+//! Each controller returns the *active* ankle torque \[N·m\] that the muscles demand;
 //! the passive spring-damper of [`crate::ankle::Ankle`] acts in every case, and the
 //! sum is clamped by the ankle's strength limit (docs/model.md, eq. M4).
 
@@ -14,7 +14,7 @@ pub const PD_GAIN_PER_MGL: f64 = 1.44;
 /// Default delayed-PD derivative gain as a multiple of M·g·L, in seconds: 0.69 s,
 /// the mean of the same two identifications (0.51 and 0.87 s).
 pub const PD_DAMPING_PER_MGL_S: f64 = 0.69;
-/// Default feedback delay [s]: 0.10 s, the mean of the same two identifications
+/// Default feedback delay \[s\]: 0.10 s, the mean of the same two identifications
 /// (0.097 and 0.104 s); automatic postural responses start ≈ 100 ms after a
 /// platform perturbation (PMC4059204).
 pub const PD_DELAY_DEFAULT_S: f64 = 0.10;
@@ -37,13 +37,13 @@ pub enum Controller {
 /// This is the structure identified in standing-balance studies (Peterka 2002).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DelayedPd {
-    /// Proportional gain K_a [N·m/rad].
+    /// Proportional gain K_a \[N·m/rad\].
     pub gain_nm_per_rad: f64,
-    /// Derivative gain D_a [N·m·s/rad].
+    /// Derivative gain D_a \[N·m·s/rad\].
     pub damping_nms_per_rad: f64,
-    /// Feedback delay d [s]; 0 means no delay. The time step must not exceed it.
+    /// Feedback delay d \[s\]; 0 means no delay. The time step must not exceed it.
     pub delay_s: f64,
-    /// Time [s] from which the controller acts (0 before).
+    /// Time \[s\] from which the controller acts (0 before).
     pub onset_s: f64,
 }
 
@@ -81,17 +81,17 @@ impl DelayedPd {
 /// is then K + G.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReportController {
-    /// Reaction time [s] after the perturbation starts before the muscles act.
+    /// Reaction time \[s\] after the perturbation starts before the muscles act.
     pub reaction_time_s: f64,
-    /// k_p [N·m/rad²]: gain added per radian of tilt (the proportional part).
+    /// k_p \[N·m/rad²\]: gain added per radian of tilt (the proportional part).
     pub proportional_gain_nm_per_rad2: f64,
-    /// k_h [N·m/rad²]: gain added per radian of predicted growth of the tilt.
+    /// k_h \[N·m/rad²\]: gain added per radian of predicted growth of the tilt.
     pub predictive_gain_nm_per_rad2: f64,
-    /// T_h [s]: how far ahead the predictive part extrapolates θ.
+    /// T_h \[s\]: how far ahead the predictive part extrapolates θ.
     pub horizon_s: f64,
 }
 
-/// Default reaction time of the report controller [s]: 0.2 s. The report gives no
+/// Default reaction time of the report controller \[s\]: 0.2 s. The report gives no
 /// value; our choice, after Hof et al. 2010 (the ankle strategy acts with ≈ 200 ms
 /// mechanical delay).
 pub const REPORT_REACTION_TIME_S: f64 = 0.2;
@@ -111,7 +111,7 @@ impl Default for ReportController {
 }
 
 impl ReportController {
-    /// The controller gain G(θ, ω) [N·m/rad] (eq. M5), once it acts.
+    /// The controller gain G(θ, ω) \[N·m/rad\] (eq. M5), once it acts.
     pub fn gain_nm_per_rad(&self, theta_rad: f64, omega_radps: f64) -> f64 {
         let heading_away =
             ((theta_rad + self.horizon_s * omega_radps).abs() - theta_rad.abs()).max(0.0);
@@ -135,7 +135,7 @@ impl Controller {
         }
     }
 
-    /// Feedback delay [s] (0 for controllers without one).
+    /// Feedback delay \[s\] (0 for controllers without one).
     pub fn delay_s(&self) -> f64 {
         match self {
             Controller::DelayedPd(pd) => pd.delay_s,

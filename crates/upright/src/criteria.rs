@@ -82,9 +82,9 @@ pub const REPORT_BACKWARD_LIMIT_DEG: f64 = 8.0;
 pub struct Criteria {
     /// Enabled criteria, sorted, without repeats.
     pub enabled: Vec<Criterion>,
-    /// Forward angle limit [rad] for [`Criterion::Angle`].
+    /// Forward angle limit \[rad\] for [`Criterion::Angle`].
     pub forward_limit_rad: f64,
-    /// Backward angle limit [rad] for [`Criterion::Angle`] (a positive number).
+    /// Backward angle limit \[rad\] for [`Criterion::Angle`] (a positive number).
     pub backward_limit_rad: f64,
 }
 

@@ -8,15 +8,15 @@ use crate::units::GRAVITY_MPS2;
 /// Constants of the pendulum, computed once per simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Body {
-    /// M [kg].
+    /// M \[kg\].
     pub mass_kg: f64,
-    /// L [m].
+    /// L \[m\].
     pub com_height_m: f64,
-    /// I = M·L² + I_c [kg·m²], about the ankle.
+    /// I = M·L² + I_c \[kg·m²\], about the ankle.
     pub inertia_kgm2: f64,
-    /// M·g·L [N·m].
+    /// M·g·L \[N·m\].
     pub mgl_nm: f64,
-    /// M·L [kg·m].
+    /// M·L \[kg·m\].
     pub ml_kgm: f64,
 }
 
@@ -33,7 +33,7 @@ impl Body {
     }
 }
 
-/// Angular acceleration θ̈ [rad/s²] of the body about the ankle, floor motion
+/// Angular acceleration θ̈ \[rad/s²\] of the body about the ankle, floor motion
 /// prescribed, in the vehicle frame (docs/model.md, eq. M1):
 ///
 /// ```text
@@ -56,7 +56,7 @@ pub fn angular_acceleration_radps2(
     (body.mgl_nm * s - body.ml_kgm * accel_body_mps2 * c - ankle_torque_nm) / body.inertia_kgm2
 }
 
-/// Vertical ground reaction F_z [N] (docs/model.md, eq. M6): the CoM is at height
+/// Vertical ground reaction F_z \[N\] (docs/model.md, eq. M6): the CoM is at height
 /// L·cos θ, so `F_z = M·(g − L·(θ̈·sin θ + ω²·cos θ))`.
 #[inline]
 pub fn vertical_force_n(
@@ -70,7 +70,7 @@ pub fn vertical_force_n(
         * (GRAVITY_MPS2 - body.com_height_m * (alpha_radps2 * s + omega_radps * omega_radps * c))
 }
 
-/// Horizontal position of the extrapolated centre of mass relative to the ankle [m],
+/// Horizontal position of the extrapolated centre of mass relative to the ankle \[m\],
 /// corrected for the floor acceleration (docs/criteria.md, eq. C3):
 /// `x + v/ω₀ − a_b/ω₀²` with `x = L·sin θ`, `v = L·ω·cos θ`, `ω₀ = √(g/L)`.
 /// With `a_b = 0` this is Hof's (2005) XCoM.
@@ -82,7 +82,7 @@ pub fn xcom_m(body: &Body, sin_cos: (f64, f64), omega_radps: f64, accel_body_mps
     l * s + l * omega_radps * c / w0_sq.sqrt() - accel_body_mps2 / w0_sq
 }
 
-/// Mechanical energy [J] of the free pendulum with an ankle spring of stiffness
+/// Mechanical energy \[J\] of the free pendulum with an ankle spring of stiffness
 /// `k_nm_per_rad` (docs/model.md, eq. M7), conserved when there is no damping, no
 /// muscle torque and no floor acceleration:
 /// `E = ½·I·ω² + ½·K·θ² + M·g·L·cos θ`.

@@ -42,7 +42,7 @@ pub enum SimulationError {
          Fix: check for extreme gains, inertia or time step; a smaller time_step_s may help"
     )]
     NonFinite {
-        /// Time [s] of the first non-finite state.
+        /// Time \[s\] of the first non-finite state.
         time_s: f64,
         /// θ there.
         theta_rad: f64,

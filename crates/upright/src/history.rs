@@ -9,19 +9,19 @@
 /// One integration node.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Node {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// θ [rad].
+    /// θ \[rad\].
     pub theta: f64,
-    /// ω [rad/s].
+    /// ω \[rad/s\].
     pub omega: f64,
-    /// θ̈ just before `t` [rad/s²].
+    /// θ̈ just before `t` \[rad/s²\].
     pub alpha_left: f64,
-    /// θ̈ just after `t` [rad/s²].
+    /// θ̈ just after `t` \[rad/s²\].
     pub alpha_right: f64,
 }
 
-/// Cubic Hermite interpolation on [t0, t1] of y with slopes m.
+/// Cubic Hermite interpolation on \[t0, t1\] of y with slopes m.
 #[inline]
 pub fn hermite(t0: f64, t1: f64, y0: f64, m0: f64, y1: f64, m1: f64, t: f64) -> f64 {
     let h = t1 - t0;

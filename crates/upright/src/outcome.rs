@@ -12,7 +12,7 @@ pub enum Outcome {
     Balanced,
     /// The earliest enabled criterion fired (foot-off).
     LostBalance {
-        /// Foot-off time [s].
+        /// Foot-off time \[s\].
         time_s: f64,
         /// The criterion that fired first.
         criterion: Criterion,
@@ -22,7 +22,7 @@ pub enum Outcome {
 }
 
 impl Outcome {
-    /// Foot-off time [s], if balance was lost.
+    /// Foot-off time \[s\], if balance was lost.
     pub fn foot_off_s(&self) -> Option<f64> {
         match self {
             Outcome::Balanced => None,
@@ -34,7 +34,7 @@ impl Outcome {
 /// The first time a criterion fired.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Crossing {
-    /// Time [s], located within the step to a bracket of 1e-12 s.
+    /// Time \[s\], located within the step to a bracket of 1e-12 s.
     pub time_s: f64,
     /// Direction.
     pub direction: Direction,
@@ -58,7 +58,7 @@ pub struct CriterionResult {
 pub struct Extremum {
     /// The value.
     pub value: f64,
-    /// When [s].
+    /// When \[s\].
     pub time_s: f64,
 }
 
@@ -102,15 +102,15 @@ impl Range {
 /// Extremes over the valid part of the run: from 0 to foot-off (or the end).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Peaks {
-    /// θ [rad].
+    /// θ \[rad\].
     pub theta_rad: Range,
-    /// Total ankle torque after the strength limit [N·m].
+    /// Total ankle torque after the strength limit \[N·m\].
     pub ankle_torque_nm: Range,
-    /// Ankle torque demanded before the strength limit [N·m].
+    /// Ankle torque demanded before the strength limit \[N·m\].
     pub torque_demand_nm: Range,
-    /// Centre of pressure [m].
+    /// Centre of pressure \[m\].
     pub cop_m: Range,
-    /// Extrapolated centre of mass [m].
+    /// Extrapolated centre of mass \[m\].
     pub xcom_m: Range,
 }
 
@@ -139,7 +139,7 @@ pub struct SimulationResult {
     pub criteria: Vec<CriterionResult>,
     /// Extremes up to foot-off.
     pub peaks: Peaks,
-    /// Time the run ended [s].
+    /// Time the run ended \[s\].
     pub end_s: f64,
     /// Why it ended.
     pub end_reason: EndReason,

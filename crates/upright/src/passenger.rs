@@ -43,13 +43,13 @@ impl Facing {
 /// A standing passenger modelled as a single inverted pendulum about the ankle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Passenger {
-    /// Body mass M [kg].
+    /// Body mass M \[kg\].
     pub mass_kg: f64,
-    /// Height of the centre of mass above the floor, the pendulum length L [m].
+    /// Height of the centre of mass above the floor, the pendulum length L \[m\].
     pub com_height_m: f64,
-    /// Stature [m]; used only to default the foot geometry.
+    /// Stature \[m\]; used only to default the foot geometry.
     pub stature_m: f64,
-    /// Moment of inertia about the centre of mass I_c [kg·m²]. Default M·L²/12
+    /// Moment of inertia about the centre of mass I_c \[kg·m²\]. Default M·L²/12
     /// (the report's rod term), so that I = M·L² + I_c = 13/12·M·L².
     pub inertia_com_kgm2: f64,
     /// Facing direction relative to travel.
@@ -61,11 +61,11 @@ pub struct Passenger {
 pub struct PassengerPreset {
     /// Name used in scenario files (`passenger.preset`).
     pub name: &'static str,
-    /// Stature [m].
+    /// Stature \[m\].
     pub stature_m: f64,
-    /// Centre-of-mass height [m].
+    /// Centre-of-mass height \[m\].
     pub com_height_m: f64,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass_kg: f64,
     /// Where the numbers come from.
     pub source: &'static str,
@@ -130,12 +130,12 @@ impl Passenger {
         PASSENGER_PRESETS[0].passenger()
     }
 
-    /// Moment of inertia about the ankle, I = M·L² + I_c [kg·m²].
+    /// Moment of inertia about the ankle, I = M·L² + I_c \[kg·m²\].
     pub fn inertia_ankle_kgm2(&self) -> f64 {
         self.mass_kg * self.com_height_m * self.com_height_m + self.inertia_com_kgm2
     }
 
-    /// Gravitational stiffness M·g·L [N·m/rad], the stiffness an ankle spring needs
+    /// Gravitational stiffness M·g·L \[N·m/rad\], the stiffness an ankle spring needs
     /// to hold the pendulum upright on its own ("mgh" in the literature).
     pub fn gravity_stiffness_nm_per_rad(&self) -> f64 {
         self.mass_kg * GRAVITY_MPS2 * self.com_height_m

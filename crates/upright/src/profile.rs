@@ -1,6 +1,6 @@
 //! Vehicle acceleration profiles a(t): a closed set, so an enum.
 //!
-//! `a(t)` [m/s²] is the vehicle's longitudinal acceleration, positive when it speeds
+//! `a(t)` \[m/s²\] is the vehicle's longitudinal acceleration, positive when it speeds
 //! up in its travel direction (braking is negative). Profiles may have corners and
 //! jumps; [`Profile::breakpoints`] lists them so the integrator can end a step on
 //! each one and sample the input from the correct side ([`Side`]).
@@ -20,18 +20,18 @@ pub enum Side {
 /// `peak_mps2`, holds it for `hold_s`, and ramps back to 0 at the same jerk.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trapezoid {
-    /// Start of the ramp [s].
+    /// Start of the ramp \[s\].
     pub onset_s: f64,
-    /// Magnitude of the jerk on both ramps [m/s³], > 0.
+    /// Magnitude of the jerk on both ramps \[m/s³\], > 0.
     pub jerk_mps3: f64,
-    /// Peak acceleration [m/s²], signed (negative for braking).
+    /// Peak acceleration \[m/s²\], signed (negative for braking).
     pub peak_mps2: f64,
-    /// Time held at the peak [s], ≥ 0.
+    /// Time held at the peak \[s\], ≥ 0.
     pub hold_s: f64,
 }
 
 impl Trapezoid {
-    /// Duration of one ramp [s].
+    /// Duration of one ramp \[s\].
     pub fn ramp_s(&self) -> f64 {
         self.peak_mps2.abs() / self.jerk_mps3
     }
@@ -61,11 +61,11 @@ impl Trapezoid {
 /// `duration_s` is given, back to 0 after it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Step {
-    /// Time of the jump [s].
+    /// Time of the jump \[s\].
     pub onset_s: f64,
-    /// Acceleration after the jump [m/s²], signed.
+    /// Acceleration after the jump \[m/s²\], signed.
     pub accel_mps2: f64,
-    /// How long the step lasts [s]; `None`: until the end of the run.
+    /// How long the step lasts \[s\]; `None`: until the end of the run.
     pub duration_s: Option<f64>,
 }
 
@@ -73,9 +73,9 @@ pub struct Step {
 /// held after the last.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Samples {
-    /// Sample times [s], strictly increasing.
+    /// Sample times \[s\], strictly increasing.
     pub time_s: Vec<f64>,
-    /// Accelerations [m/s²] at those times.
+    /// Accelerations \[m/s²\] at those times.
     pub accel_mps2: Vec<f64>,
 }
 
@@ -110,7 +110,7 @@ pub enum Profile {
 }
 
 impl Profile {
-    /// Vehicle acceleration a(t) [m/s²], the one-sided limit `side` where it jumps.
+    /// Vehicle acceleration a(t) \[m/s²\], the one-sided limit `side` where it jumps.
     pub fn accel_mps2(&self, t: f64, side: Side) -> f64 {
         match self {
             Profile::Trapezoid(p) => p.accel_mps2(t),
@@ -159,7 +159,7 @@ impl Profile {
         }
     }
 
-    /// The time after which the acceleration no longer changes [s].
+    /// The time after which the acceleration no longer changes \[s\].
     pub fn settled_s(&self) -> f64 {
         self.breakpoints().last().copied().unwrap_or(0.0)
     }

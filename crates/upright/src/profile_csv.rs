@@ -20,7 +20,7 @@ pub const ACCEL_COLUMNS: [(&str, f64); 3] = [
     ("accel_kmh_per_s", 1.0 / 3.6),
 ];
 
-/// Largest |a| [m/s²] below which a column said to be in m/s² looks like it is in g:
+/// Largest |a| \[m/s²\] below which a column said to be in m/s² looks like it is in g:
 /// service accelerations are 1–4 m/s² (0.1–0.45 g).
 pub const LOOKS_LIKE_G_MPS2: f64 = 0.5;
 /// A gap larger than this many median steps draws a warning.

@@ -72,7 +72,7 @@ pub fn steady_lean() -> (Scenario, f64, f64) {
 
 /// Free small oscillation with K = 2·M·g·L, no damping, no input, started at
 /// θ₀ = 0.001 rad. Returns the scenario and the small-angle period
-/// `2π/√((K − M·g·L)/I)` [s].
+/// `2π/√((K − M·g·L)/I)` \[s\].
 pub fn free_oscillation() -> (Scenario, f64) {
     let mut s = passive_scenario(0.0, 0.0, 0.0, &[], 10.0);
     let body = Body::of(&s.passenger);

@@ -12,9 +12,9 @@ pub struct ReportCase {
     pub profile: &'static str,
     /// Facing direction as the report names it.
     pub facing: &'static str,
-    /// The report's model prediction [s].
+    /// The report's model prediction \[s\].
     pub report_model_s: f64,
-    /// The volunteer test result [s].
+    /// The volunteer test result \[s\].
     pub volunteer_s: f64,
 }
 

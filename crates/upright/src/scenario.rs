@@ -8,15 +8,15 @@ use crate::passenger::Passenger;
 use crate::profile::{Profile, ProfilePreset};
 use serde::{Deserialize, Serialize};
 
-/// Default integration step [s]: 5 ms, or the feedback delay if that is shorter.
+/// Default integration step \[s\]: 5 ms, or the feedback delay if that is shorter.
 /// Our choice: at 5 ms the foot-off time agrees with a 500× finer reference to within
 /// 1 µs on every reference case, clamped and report-controller cases included
 /// (docs/validation.md), 1000× inside the 1 ms requirement, at a fifth of the cost of
 /// 1 ms; 200 samples per second still draw smooth figures.
 pub const TIME_STEP_DEFAULT_S: f64 = 0.005;
-/// Shortest default run [s].
+/// Shortest default run \[s\].
 pub const DURATION_MIN_DEFAULT_S: f64 = 5.0;
-/// Time simulated after the profile settles, by default [s].
+/// Time simulated after the profile settles, by default \[s\].
 pub const DURATION_AFTER_SETTLED_S: f64 = 2.0;
 /// Most integration steps a run may take (10⁸ ≈ 28 h at 1 ms): protects against
 /// an accidental `duration_s`.
@@ -25,9 +25,9 @@ pub const MAX_STEPS: f64 = 1.0e8;
 /// Initial state of the pendulum.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct InitialState {
-    /// θ(0) [rad].
+    /// θ(0) \[rad\].
     pub theta_rad: f64,
-    /// ω(0) [rad/s].
+    /// ω(0) \[rad/s\].
     pub omega_radps: f64,
 }
 
@@ -44,9 +44,9 @@ pub struct Scenario {
     pub criteria: Criteria,
     /// Vehicle acceleration.
     pub profile: Profile,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration_s: f64,
-    /// Integration step [s].
+    /// Integration step \[s\].
     pub time_step_s: f64,
     /// Initial state (upright and at rest by default).
     pub initial: InitialState,

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 use toml::{Table, Value};
 
-/// Profile used when a scenario gives no `[profile]`.
+/// Profile used when a scenario gives no `\[profile\]`.
 pub const DEFAULT_PROFILE_PRESET: &str = "bus-brake-2.5";
 /// Passenger used when a scenario names none.
 pub const DEFAULT_PASSENGER_PRESET: &str = "male-50th";
@@ -78,7 +78,7 @@ pub struct Override {
 
 impl Override {
     /// Parses `KEY=VALUE`. VALUE is read as a TOML value (`2.5`, `"x"`,
-    /// `["cop", "angle"]`, `true`); anything else is taken as a bare string, so
+    /// `\["cop", "angle"\]`, `true`); anything else is taken as a bare string, so
     /// `passenger.facing=backward` works.
     pub fn parse(text: &str) -> Result<Override, FileError> {
         let bad = |message: String| {
@@ -148,7 +148,7 @@ pub struct LoadedScenario {
     pub passenger_label: String,
     /// The profile, e.g. `preset bus-brake-2.5` or `samples from log.csv (1200 points)`.
     pub profile_label: String,
-    /// Measured (volunteer) foot-off time [s], for comparison and figures.
+    /// Measured (volunteer) foot-off time \[s\], for comparison and figures.
     pub measured_foot_off_s: Option<f64>,
     /// Suspicious but legal inputs, one line each.
     pub warnings: Vec<String>,

@@ -15,7 +15,7 @@ use crate::profile::{Profile, Side};
 use crate::scenario::Scenario;
 use crate::trajectory::{Trajectory, STIFFNESS_MIN_THETA_RAD};
 
-/// Crossings are located to a bracket narrower than this [s].
+/// Crossings are located to a bracket narrower than this \[s\].
 pub const CROSSING_TOLERANCE_S: f64 = 1e-12;
 
 /// When a run stops, besides reaching `duration_s`.
@@ -41,23 +41,23 @@ pub struct RunOptions {
 /// Everything the model computes at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Observation {
-    /// Vehicle acceleration a [m/s²].
+    /// Vehicle acceleration a \[m/s²\].
     pub accel_mps2: f64,
-    /// Floor acceleration along the facing direction a_b = f·a [m/s²].
+    /// Floor acceleration along the facing direction a_b = f·a \[m/s²\].
     pub accel_body_mps2: f64,
-    /// Passive torque K·θ + B·ω [N·m].
+    /// Passive torque K·θ + B·ω \[N·m\].
     pub passive_nm: f64,
-    /// Active torque the controller demands [N·m].
+    /// Active torque the controller demands \[N·m\].
     pub active_demand_nm: f64,
-    /// Total demanded, passive + active [N·m].
+    /// Total demanded, passive + active \[N·m\].
     pub demand_nm: f64,
-    /// Total ankle torque after the strength limit [N·m].
+    /// Total ankle torque after the strength limit \[N·m\].
     pub ankle_nm: f64,
-    /// θ̈ [rad/s²].
+    /// θ̈ \[rad/s²\].
     pub alpha_radps2: f64,
-    /// Vertical ground force F_z [N].
+    /// Vertical ground force F_z \[N\].
     pub fz_n: f64,
-    /// Extrapolated centre of mass [m].
+    /// Extrapolated centre of mass \[m\].
     pub xcom_m: f64,
 }
 
@@ -70,7 +70,7 @@ pub struct Model<'a> {
     damping: f64,
     max_torque: f64,
     controller: &'a Controller,
-    /// When the controller starts to act [s].
+    /// When the controller starts to act \[s\].
     controller_onset_s: f64,
     profile: &'a Profile,
     toe_m: f64,
@@ -236,7 +236,7 @@ impl<'a> Model<'a> {
     }
 }
 
-/// Breakpoints closer than this to a grid point or each other are merged [s].
+/// Breakpoints closer than this to a grid point or each other are merged \[s\].
 fn merge_tolerance_s(dt: f64) -> f64 {
     dt * 1e-6
 }

@@ -16,33 +16,33 @@ pub const TRAJECTORY_COLUMNS: [&str; 10] = [
     "xcom_m",
 ];
 
-/// Below this |θ| [rad] the effective stiffness (τ − B·ω)/θ is reported as
+/// Below this |θ| \[rad\] the effective stiffness (τ − B·ω)/θ is reported as
 /// undefined (NaN), since it divides by θ.
 pub const STIFFNESS_MIN_THETA_RAD: f64 = 1e-6;
 
 /// Trajectory columns. Values at a profile jump are the ones that hold after it.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Trajectory {
-    /// Time [s].
+    /// Time \[s\].
     pub time_s: Vec<f64>,
-    /// Vehicle acceleration a(t) [m/s²] (not the body-frame a_b).
+    /// Vehicle acceleration a(t) \[m/s²\] (not the body-frame a_b).
     pub accel_mps2: Vec<f64>,
-    /// Forward tilt θ [rad].
+    /// Forward tilt θ \[rad\].
     pub theta_rad: Vec<f64>,
-    /// Tilt rate ω [rad/s].
+    /// Tilt rate ω \[rad/s\].
     pub omega_radps: Vec<f64>,
-    /// Total ankle torque on the body after the strength limit [N·m].
+    /// Total ankle torque on the body after the strength limit \[N·m\].
     pub ankle_torque_nm: Vec<f64>,
-    /// Passive part K·θ + B·ω [N·m].
+    /// Passive part K·θ + B·ω \[N·m\].
     pub passive_torque_nm: Vec<f64>,
-    /// Active part actually delivered: ankle − passive [N·m].
+    /// Active part actually delivered: ankle − passive \[N·m\].
     pub active_torque_nm: Vec<f64>,
-    /// Effective stiffness (τ_ankle − B·ω)/θ [N·m/rad] (the report's eq. 4.15);
+    /// Effective stiffness (τ_ankle − B·ω)/θ \[N·m/rad\] (the report's eq. 4.15);
     /// NaN where |θ| < [`STIFFNESS_MIN_THETA_RAD`].
     pub stiffness_nm_per_rad: Vec<f64>,
-    /// Centre of pressure ahead of the ankle, τ/F_z [m].
+    /// Centre of pressure ahead of the ankle, τ/F_z \[m\].
     pub cop_m: Vec<f64>,
-    /// Extrapolated centre of mass ahead of the ankle, floor-acceleration corrected [m].
+    /// Extrapolated centre of mass ahead of the ankle, floor-acceleration corrected \[m\].
     pub xcom_m: Vec<f64>,
 }
 

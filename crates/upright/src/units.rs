@@ -4,7 +4,7 @@
 //! (`mass_kg`, `delay_s`); degrees, g and km/h appear only where users type
 //! or read numbers.
 
-/// Standard gravity [m/s²]. The report and the issue use 9.81 m/s².
+/// Standard gravity \[m/s²\]. The report and the issue use 9.81 m/s².
 pub const GRAVITY_MPS2: f64 = 9.81;
 
 /// Converts degrees to radians.

@@ -10,4 +10,5 @@ mod accuracy;
 mod behaviour;
 mod common;
 mod physics;
+mod properties;
 mod validation;

@@ -1,0 +1,1 @@
+//! Property tests (proptest): invariants that hold for random valid scenarios.
