@@ -38,6 +38,7 @@ pub mod scenario;
 pub mod scenario_file;
 pub mod scenario_presets;
 pub mod simulation;
+pub mod sweep;
 pub mod trajectory;
 pub mod units;
 
@@ -50,4 +51,5 @@ pub use passenger::{Facing, Passenger};
 pub use profile::{Profile, Samples, Side, Step, Trapezoid};
 pub use scenario::{InitialState, Scenario};
 pub use simulation::{simulate, simulate_in, RunOptions, StopRule, Workspace};
+pub use sweep::{Axis, CaseResult, Sweep};
 pub use trajectory::Trajectory;

@@ -344,6 +344,7 @@ const TOP_KEYS: &[&str] = &[
     "criteria",
     "profile",
     "initial",
+    "population",
 ];
 const PASSENGER_KEYS: &[&str] = &[
     "preset",

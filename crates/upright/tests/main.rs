@@ -11,4 +11,5 @@ mod behaviour;
 mod common;
 mod physics;
 mod properties;
+mod sweep;
 mod validation;

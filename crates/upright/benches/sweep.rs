@@ -1,0 +1,52 @@
+//! Sweep throughput: cases per second of 5 s delayed-PD cases, stopped at foot-off,
+//! no trajectory — the work of `upright sweep` / `population` / `envelope`.
+//!
+//! Run: `cargo bench -p upright --bench sweep`. Figures: docs/performance.md,
+//! section "Sweeps and populations".
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use std::hint::black_box;
+use upright::scenario_file::{load_str, resolve_table};
+use upright::sweep::{run_case, Axis, Sweep};
+use upright::Workspace;
+
+const CASES: u64 = 256;
+
+fn sweep_cases(c: &mut Criterion) {
+    let loaded = load_str("", None, &[]).unwrap();
+    let axes = vec![
+        Axis::parse("profile.peak_mps2=-0.5:-3:16").unwrap(),
+        Axis::parse("controller.delay_s=0.08:0.15:16").unwrap(),
+    ];
+    let sweep = Sweep::new(&loaded, None, axes).unwrap();
+    assert!(sweep.uses_fast_path());
+    let mut g = c.benchmark_group("sweep");
+    g.throughput(Throughput::Elements(CASES));
+    let mut ws = Workspace::default();
+    g.bench_function("grid_fast_path_256_cases", |b| {
+        b.iter(|| {
+            for i in 0..CASES {
+                black_box(sweep.evaluate(&mut ws, black_box(i)).unwrap());
+            }
+        })
+    });
+    g.bench_function("grid_via_toml_resolver_256_cases", |b| {
+        b.iter(|| {
+            for i in 0..CASES {
+                let s = sweep.scenario_via_table(black_box(i)).unwrap();
+                black_box(run_case(&mut ws, &s).unwrap());
+            }
+        })
+    });
+    g.bench_function("toml_resolve_only_256_cases", |b| {
+        b.iter(|| {
+            for _ in 0..CASES {
+                black_box(resolve_table(black_box(&loaded.table), None).unwrap());
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, sweep_cases);
+criterion_main!(benches);

@@ -1,0 +1,727 @@
+//! Sweeps: a full grid over scenario keys, evaluated case by case.
+//!
+//! Physics-free orchestration. A sweep is a base scenario table (a scenario file
+//! with its `--set` overrides applied) and a list of [`Axis`]es, each a dotted
+//! scenario key with its values. The cases are the cartesian product of the axes,
+//! numbered in row-major order: the **first** axis varies slowest, the last fastest.
+//! A case is evaluated as: base table + one value of every axis → resolved scenario
+//! → [`simulate_in`] with [`StopRule::FootOff`] and no trajectory.
+//!
+//! Axis values:
+//! - `KEY=START:END:COUNT`: `COUNT` numbers `start + i·(end − start)/(count − 1)`,
+//!   computed from `i` (no accumulated error); the last is `END` exactly.
+//! - `KEY=v1,v2,v3`: the listed values, each read as `--set` reads a value (a TOML
+//!   value, else a bare string: `passenger.facing=forward,backward`). Commas inside
+//!   `[...]` do not split.
+//!
+//! Speed: resolving a TOML table costs about as much as a short simulation, so keys
+//! whose effect is local (profile, controller, ankle, criteria, timing, initial
+//! state, facing) are set directly on a copy of the resolved base scenario (the
+//! *fast path*), re-deriving the defaults that depend on them (run length from the
+//! profile, time step from the delay) exactly as the file resolver does. Any other
+//! key (e.g. `passenger.mass_kg`, whose change rescales the default ankle and
+//! controller) goes through table overrides and the full resolver, for every axis of
+//! that sweep. Tests check that both paths give the same scenario.
+//!
+//! A profile given as a preset (or the default profile) is expanded to its
+//! trapezoid table when a `profile.*` key is varied, so `profile.peak_mps2` can be
+//! swept on `scenarios/default.toml`.
+
+use crate::criteria::{Criterion, Direction};
+use crate::outcome::{EndReason, Outcome, Peaks, SimulationResult};
+use crate::passenger::Facing;
+use crate::profile::{Profile, ProfilePreset};
+use crate::scenario::{default_duration_s, default_time_step_s, Scenario};
+use crate::scenario_file::{
+    all_keys, did_you_mean, resolve_table, FileError, LoadedScenario, Override,
+    DEFAULT_PROFILE_PRESET,
+};
+use crate::simulation::{simulate_in, RunOptions, StopRule, Workspace};
+use crate::Controller;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use toml::{Table, Value};
+
+/// Run options of every sweep, population and envelope case.
+pub const CASE_OPTIONS: RunOptions = RunOptions {
+    record_trajectory: false,
+    stop: StopRule::FootOff,
+};
+
+/// One varied key and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// Dotted scenario key.
+    pub key: String,
+    /// The values, in order.
+    pub values: Vec<Value>,
+}
+
+/// The `i`-th of `count` evenly spaced values from `start` to `end`:
+/// `start + i·(end − start)/(count − 1)`, and exactly `end` for the last.
+pub fn grid_value(start: f64, end: f64, count: u64, i: u64) -> f64 {
+    if count <= 1 || i == 0 {
+        start
+    } else if i + 1 == count {
+        end
+    } else {
+        start + i as f64 * (end - start) / (count - 1) as f64
+    }
+}
+
+/// Parses `START:END:COUNT` into numbers (shared by `--vary` and `--jerk`).
+pub fn parse_range(text: &str) -> Result<(f64, f64, u64), String> {
+    let parts: Vec<&str> = text.split(':').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!("`{text}` is not START:END:COUNT"));
+    }
+    let num = |s: &str, what: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{what} `{s}` is not a number"))
+    };
+    let start = num(parts[0], "START")?;
+    let end = num(parts[1], "END")?;
+    let count: u64 = parts[2]
+        .parse()
+        .ok()
+        .filter(|&c| c >= 1)
+        .ok_or_else(|| format!("COUNT `{}` is not a whole number ≥ 1", parts[2]))?;
+    if count == 1 && start != end {
+        return Err(format!(
+            "COUNT 1 with START {start} ≠ END {end}: one value cannot span a range"
+        ));
+    }
+    Ok((start, end, count))
+}
+
+fn vary_error(text: &str, message: String, fix: &str) -> FileError {
+    FileError {
+        file: None,
+        line: None,
+        key: None,
+        message: format!("--vary {text}: {message}"),
+        fix: fix.to_string(),
+    }
+}
+
+const VARY_FIX: &str = "write --vary KEY=START:END:COUNT (e.g. --vary profile.peak_mps2=-1:-3:21) or --vary KEY=v1,v2,v3 (e.g. --vary passenger.facing=forward,backward)";
+
+/// Splits at commas outside brackets.
+fn split_list(raw: &str) -> Vec<&str> {
+    let mut out = Vec::new();
+    let (mut depth, mut quoted, mut from) = (0i32, false, 0usize);
+    for (i, c) in raw.char_indices() {
+        match c {
+            '"' => quoted = !quoted,
+            '[' | '{' if !quoted => depth += 1,
+            ']' | '}' if !quoted => depth -= 1,
+            ',' if depth == 0 && !quoted => {
+                out.push(&raw[from..i]);
+                from = i + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(&raw[from..]);
+    out
+}
+
+impl Axis {
+    /// Parses a `--vary` expression. The key must be a scenario key (the error
+    /// suggests the closest one); values are checked later, against the scenario.
+    pub fn parse(text: &str) -> Result<Axis, FileError> {
+        let (key, raw) = text
+            .split_once('=')
+            .ok_or_else(|| vary_error(text, "has no `=`".into(), VARY_FIX))?;
+        let key = key.trim();
+        let raw = raw.trim();
+        if raw.is_empty() {
+            return Err(vary_error(text, "has no values".into(), VARY_FIX));
+        }
+        let known = all_keys();
+        if !known.iter().any(|k| k == key) || is_table_key(key) {
+            let hint = did_you_mean(key, known.iter().map(String::as_str))
+                .filter(|h| !is_table_key(h))
+                .map(|h| format!("did you mean `{h}`? "))
+                .unwrap_or_default();
+            return Err(vary_error(
+                text,
+                format!("`{key}` is not a scenario key that takes a value"),
+                &format!(
+                    "{hint}use a dotted key as in docs/scenario-format.md, e.g. profile.peak_mps2, controller.delay_s, passenger.mass_kg"
+                ),
+            ));
+        }
+        let looks_like_range = raw.matches(':').count() == 2
+            && !raw.starts_with('"')
+            && !raw.starts_with('[')
+            && !raw.contains(',');
+        let values = if looks_like_range {
+            let (start, end, count) =
+                parse_range(raw).map_err(|m| vary_error(text, m, VARY_FIX))?;
+            (0..count)
+                .map(|i| Value::Float(grid_value(start, end, count, i)))
+                .collect()
+        } else {
+            let mut values = Vec::new();
+            for piece in split_list(raw) {
+                let piece = piece.trim();
+                if piece.is_empty() {
+                    return Err(vary_error(text, "has an empty value".into(), VARY_FIX));
+                }
+                let o = Override::parse(&format!("{key}={piece}"))
+                    .map_err(|e| vary_error(text, e.message, &e.fix))?;
+                values.push(o.value);
+            }
+            values
+        };
+        Ok(Axis {
+            key: key.to_string(),
+            values,
+        })
+    }
+}
+
+/// Keys that name a whole table, not a value.
+fn is_table_key(key: &str) -> bool {
+    matches!(
+        key,
+        "passenger"
+            | "ankle"
+            | "controller"
+            | "criteria"
+            | "profile"
+            | "initial"
+            | "population"
+            | "preset"
+            | "name"
+            | "description"
+    )
+}
+
+/// Replaces a preset (or absent) profile by its trapezoid table, so its keys can
+/// be set one by one. Does nothing to other profiles.
+pub fn expand_profile_preset(table: &mut Table) {
+    let name = match table.get("profile") {
+        None => DEFAULT_PROFILE_PRESET.to_string(),
+        Some(Value::Table(p)) if p.get("kind").and_then(Value::as_str) == Some("preset") => {
+            match p.get("name").and_then(Value::as_str) {
+                Some(n) => n.to_string(),
+                None => return,
+            }
+        }
+        _ => return,
+    };
+    let Some(preset) = ProfilePreset::find(&name) else {
+        return;
+    };
+    let t = &preset.pulse;
+    let mut p = Table::new();
+    p.insert("kind".into(), "trapezoid".into());
+    p.insert("onset_s".into(), t.onset_s.into());
+    p.insert("jerk_mps3".into(), t.jerk_mps3.into());
+    p.insert("peak_mps2".into(), t.peak_mps2.into());
+    p.insert("hold_s".into(), t.hold_s.into());
+    table.insert("profile".into(), Value::Table(p));
+}
+
+/// Keys set directly on a resolved scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fast {
+    TrapOnset,
+    TrapJerk,
+    TrapPeak,
+    TrapHold,
+    StepOnset,
+    StepAccel,
+    StepDuration,
+    PdGain,
+    PdDamping,
+    PdDelay,
+    PdOnset,
+    PassiveK,
+    PassiveB,
+    MaxTorque,
+    Toe,
+    Heel,
+    ForwardLimit,
+    BackwardLimit,
+    Duration,
+    TimeStep,
+    Theta0,
+    Omega0,
+    Facing,
+}
+
+impl Fast {
+    fn of(key: &str, s: &Scenario) -> Option<Fast> {
+        use Fast::*;
+        let trap = matches!(s.profile, Profile::Trapezoid(_));
+        let step = matches!(s.profile, Profile::Step(_));
+        let pd = matches!(s.controller, Controller::DelayedPd(_));
+        Some(match key {
+            "profile.onset_s" if trap => TrapOnset,
+            "profile.jerk_mps3" if trap => TrapJerk,
+            "profile.peak_mps2" if trap => TrapPeak,
+            "profile.hold_s" if trap => TrapHold,
+            "profile.onset_s" if step => StepOnset,
+            "profile.accel_mps2" if step => StepAccel,
+            "profile.duration_s" if step => StepDuration,
+            "controller.gain_nm_per_rad" if pd => PdGain,
+            "controller.damping_nms_per_rad" if pd => PdDamping,
+            "controller.delay_s" if pd => PdDelay,
+            "controller.onset_s" if pd => PdOnset,
+            "ankle.passive_stiffness_nm_per_rad" => PassiveK,
+            "ankle.passive_damping_nms_per_rad" => PassiveB,
+            "ankle.max_torque_nm" => MaxTorque,
+            "ankle.toe_m" => Toe,
+            "ankle.heel_m" => Heel,
+            "criteria.forward_limit_deg" => ForwardLimit,
+            "criteria.backward_limit_deg" => BackwardLimit,
+            "duration_s" => Duration,
+            "time_step_s" => TimeStep,
+            "initial.theta_rad" => Theta0,
+            "initial.omega_radps" => Omega0,
+            "passenger.facing" => Facing,
+            _ => return None,
+        })
+    }
+
+    fn touches_profile(self) -> bool {
+        use Fast::*;
+        matches!(
+            self,
+            TrapOnset | TrapJerk | TrapPeak | TrapHold | StepOnset | StepAccel | StepDuration
+        )
+    }
+
+    /// A value this path can set (anything else goes through the resolver, which
+    /// gives the proper error).
+    fn accepts(self, v: &Value) -> bool {
+        match self {
+            Fast::Facing => matches!(v.as_str(), Some("forward" | "backward")),
+            _ => matches!(v, Value::Float(_) | Value::Integer(_)),
+        }
+    }
+
+    fn set(self, s: &mut Scenario, v: &Value) {
+        use Fast::*;
+        if self == Facing {
+            s.passenger.facing = if v.as_str() == Some("backward") {
+                crate::Facing::Backward
+            } else {
+                crate::Facing::Forward
+            };
+            return;
+        }
+        let x = match v {
+            Value::Float(f) => *f,
+            Value::Integer(i) => *i as f64,
+            _ => unreachable!("checked by accepts"),
+        };
+        match (self, &mut s.profile, &mut s.controller) {
+            (TrapOnset, Profile::Trapezoid(t), _) => t.onset_s = x,
+            (TrapJerk, Profile::Trapezoid(t), _) => t.jerk_mps3 = x,
+            (TrapPeak, Profile::Trapezoid(t), _) => t.peak_mps2 = x,
+            (TrapHold, Profile::Trapezoid(t), _) => t.hold_s = x,
+            (StepOnset, Profile::Step(p), _) => p.onset_s = x,
+            (StepAccel, Profile::Step(p), _) => p.accel_mps2 = x,
+            (StepDuration, Profile::Step(p), _) => p.duration_s = Some(x),
+            (PdGain, _, Controller::DelayedPd(pd)) => pd.gain_nm_per_rad = x,
+            (PdDamping, _, Controller::DelayedPd(pd)) => pd.damping_nms_per_rad = x,
+            (PdDelay, _, Controller::DelayedPd(pd)) => pd.delay_s = x,
+            (PdOnset, _, Controller::DelayedPd(pd)) => pd.onset_s = x,
+            (PassiveK, _, _) => s.ankle.passive_stiffness_nm_per_rad = x,
+            (PassiveB, _, _) => s.ankle.passive_damping_nms_per_rad = x,
+            (MaxTorque, _, _) => s.ankle.max_torque_nm = Some(x),
+            (Toe, _, _) => s.ankle.toe_m = x,
+            (Heel, _, _) => s.ankle.heel_m = x,
+            (ForwardLimit, _, _) => s.criteria.forward_limit_rad = x.to_radians(),
+            (BackwardLimit, _, _) => s.criteria.backward_limit_rad = x.to_radians(),
+            (Duration, _, _) => s.duration_s = x,
+            (TimeStep, _, _) => s.time_step_s = x,
+            (Theta0, _, _) => s.initial.theta_rad = x,
+            (Omega0, _, _) => s.initial.omega_radps = x,
+            _ => unreachable!("Fast::of checked the variant"),
+        }
+    }
+}
+
+/// The fast path of a sweep: one setter per axis, and which defaults to re-derive.
+#[derive(Debug, Clone)]
+struct FastPlan {
+    setters: Vec<Fast>,
+    rederive_duration: bool,
+    rederive_step: bool,
+}
+
+/// The cases of a grid, ready to evaluate.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    base_table: Table,
+    base: Scenario,
+    path: Option<PathBuf>,
+    axes: Vec<Axis>,
+    len: u64,
+    fast: Option<FastPlan>,
+}
+
+/// What one case gives: the parts of a [`SimulationResult`] a sweep keeps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CaseResult {
+    /// Balanced or lost balance (when, by which criterion, which way).
+    pub outcome: Outcome,
+    /// Extremes up to foot-off.
+    pub peaks: Peaks,
+    /// Why the run ended.
+    pub end_reason: EndReason,
+}
+
+impl CaseResult {
+    /// Keeps what a sweep reports of a result.
+    pub fn of(r: &SimulationResult) -> CaseResult {
+        CaseResult {
+            outcome: r.outcome,
+            peaks: r.peaks,
+            end_reason: r.end_reason,
+        }
+    }
+
+    /// Foot-off time \[s\], if balance was lost.
+    pub fn foot_off_s(&self) -> Option<f64> {
+        self.outcome.foot_off_s()
+    }
+
+    /// Criterion and direction of the loss, if balance was lost.
+    pub fn loss(&self) -> Option<(Criterion, Direction)> {
+        match self.outcome {
+            Outcome::Balanced => None,
+            Outcome::LostBalance {
+                criterion,
+                direction,
+                ..
+            } => Some((criterion, direction)),
+        }
+    }
+}
+
+/// A case that could not be simulated (an invalid combination of values, or a
+/// non-finite state): the message names the key and the fix.
+pub type CaseError = String;
+
+/// Runs one scenario as a sweep case.
+pub fn run_case(ws: &mut Workspace, s: &Scenario) -> Result<CaseResult, CaseError> {
+    simulate_in(ws, s, &CASE_OPTIONS)
+        .map(|r| CaseResult::of(&r))
+        .map_err(|e| e.to_string())
+}
+
+/// Most cases a sweep may have without being asked explicitly (`--yes`).
+pub const LARGE_SWEEP_CASES: u64 = 1_000_000;
+
+impl Sweep {
+    /// Prepares a sweep of `loaded` (a scenario file with its overrides) over
+    /// `axes`. Every value of every axis is checked on its own against the base
+    /// scenario, so a bad value or a key the scenario's kinds do not take is
+    /// reported before anything runs. Combinations are checked per case.
+    pub fn new(
+        loaded: &LoadedScenario,
+        path: Option<&Path>,
+        axes: Vec<Axis>,
+    ) -> Result<Sweep, FileError> {
+        let mut base_table = loaded.table.clone();
+        if axes
+            .iter()
+            .any(|a| a.key.starts_with("profile.") && a.key != "profile.kind")
+        {
+            expand_profile_preset(&mut base_table);
+        }
+        for (i, a) in axes.iter().enumerate() {
+            if axes[..i].iter().any(|b| b.key == a.key) {
+                return Err(vary_error(
+                    &a.key,
+                    "is varied twice".into(),
+                    "give each key one --vary; list all its values there",
+                ));
+            }
+        }
+        let base = resolve_table(&base_table, path)?.scenario;
+        let mut len: u64 = 1;
+        for a in &axes {
+            len = len.checked_mul(a.values.len() as u64).ok_or_else(|| {
+                vary_error(
+                    &a.key,
+                    "makes more than 2⁶⁴ cases".into(),
+                    "use fewer values",
+                )
+            })?;
+        }
+        for a in &axes {
+            for v in &a.values {
+                let mut t = base_table.clone();
+                Override {
+                    key: a.key.clone(),
+                    value: v.clone(),
+                }
+                .apply(&mut t)?;
+                resolve_table(&t, path).map_err(|e| FileError {
+                    message: format!("--vary {}: value {v}: {}", a.key, e.message),
+                    ..e
+                })?;
+            }
+        }
+        let fast = axes
+            .iter()
+            .map(|a| Fast::of(&a.key, &base).filter(|f| a.values.iter().all(|v| f.accepts(v))))
+            .collect::<Option<Vec<Fast>>>()
+            .map(|setters| FastPlan {
+                rederive_duration: !base_table.contains_key("duration_s")
+                    && !setters.contains(&Fast::Duration)
+                    && setters.iter().any(|f| f.touches_profile()),
+                rederive_step: !base_table.contains_key("time_step_s")
+                    && !setters.contains(&Fast::TimeStep)
+                    && setters.contains(&Fast::PdDelay),
+                setters,
+            });
+        Ok(Sweep {
+            base_table,
+            base,
+            path: path.map(Path::to_path_buf),
+            axes,
+            len,
+            fast,
+        })
+    }
+
+    /// Number of cases.
+    pub fn len(&self) -> u64 {
+        self.len
+    }
+
+    /// Whether there are no cases (an axis with no values).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The axes.
+    pub fn axes(&self) -> &[Axis] {
+        &self.axes
+    }
+
+    /// The base scenario (no axis applied).
+    pub fn base(&self) -> &Scenario {
+        &self.base
+    }
+
+    /// Whether every case is set up without the TOML resolver.
+    pub fn uses_fast_path(&self) -> bool {
+        self.fast.is_some()
+    }
+
+    /// The value index of each axis for a case (first axis slowest).
+    pub fn indices(&self, case: u64) -> Vec<usize> {
+        let mut rest = case;
+        let mut idx = vec![0usize; self.axes.len()];
+        for (k, a) in self.axes.iter().enumerate().rev() {
+            let n = a.values.len() as u64;
+            idx[k] = (rest % n) as usize;
+            rest /= n;
+        }
+        idx
+    }
+
+    /// The values of every axis for a case, in axis order.
+    pub fn values(&self, case: u64) -> Vec<&Value> {
+        self.indices(case)
+            .into_iter()
+            .zip(&self.axes)
+            .map(|(i, a)| &a.values[i])
+            .collect()
+    }
+
+    /// The scenario of a case, by the fast path when the sweep has one.
+    pub fn scenario(&self, case: u64) -> Result<Scenario, CaseError> {
+        match &self.fast {
+            Some(plan) => {
+                let mut s = self.base.clone();
+                for ((f, a), i) in plan.setters.iter().zip(&self.axes).zip(self.indices(case)) {
+                    f.set(&mut s, &a.values[i]);
+                }
+                if plan.rederive_duration {
+                    s.duration_s = default_duration_s(&s.profile);
+                }
+                if plan.rederive_step {
+                    s.time_step_s = default_time_step_s(&s.controller);
+                }
+                Ok(s)
+            }
+            None => self.scenario_via_table(case),
+        }
+    }
+
+    /// The scenario of a case through table overrides and the full resolver (the
+    /// reference the fast path must match).
+    pub fn scenario_via_table(&self, case: u64) -> Result<Scenario, CaseError> {
+        let mut t = self.base_table.clone();
+        for (a, i) in self.axes.iter().zip(self.indices(case)) {
+            Override {
+                key: a.key.clone(),
+                value: a.values[i].clone(),
+            }
+            .apply(&mut t)
+            .map_err(|e| e.to_string())?;
+        }
+        resolve_table(&t, self.path.as_deref())
+            .map(|l| l.scenario)
+            .map_err(|e| e.to_string())
+    }
+
+    /// Simulates a case.
+    pub fn evaluate(&self, ws: &mut Workspace, case: u64) -> Result<CaseResult, CaseError> {
+        run_case(ws, &self.scenario(case)?)
+    }
+}
+
+/// Evaluates cases `0..n` in parallel on the current rayon pool, in chunks of
+/// `chunk` cases, and hands each chunk's results to `sink` in case order (first
+/// case index of the chunk, results). `eval` gets a per-thread [`Workspace`].
+/// `sink` returns `false` to stop after that chunk. Returns the number of cases
+/// handed to `sink`. Results do not depend on the number of threads: every case
+/// is computed on its own, and order is restored before `sink` sees it.
+pub fn run_chunked<T: Send>(
+    n: u64,
+    chunk: u64,
+    eval: impl Fn(&mut Workspace, u64) -> T + Sync + Send,
+    mut sink: impl FnMut(u64, Vec<T>) -> bool,
+) -> u64 {
+    let chunk = chunk.max(1);
+    let mut start = 0u64;
+    while start < n {
+        let end = (start + chunk).min(n);
+        let out: Vec<T> = (start..end)
+            .into_par_iter()
+            .map_init(Workspace::default, |ws, i| eval(ws, i))
+            .collect();
+        let go_on = sink(start, out);
+        start = end;
+        if !go_on {
+            break;
+        }
+    }
+    start
+}
+
+/// Default chunk size: large enough to keep both cores busy between writes, small
+/// enough that Ctrl-C stops within a fraction of a second and memory stays flat.
+pub const CHUNK_CASES: u64 = 8192;
+
+/// A case of the Python peers' case file (bench/peers/README.md): one delayed-PD
+/// passenger on a trapezoid, criteria `angle` and `cop`.
+pub const PEER_COLUMNS: [&str; 20] = [
+    "mass_kg",
+    "com_height_m",
+    "inertia_com_kgm2",
+    "facing",
+    "passive_stiffness_nm_per_rad",
+    "passive_damping_nms_per_rad",
+    "max_torque_nm",
+    "toe_m",
+    "heel_m",
+    "gain_nm_per_rad",
+    "damping_nms_per_rad",
+    "delay_s",
+    "onset_s",
+    "jerk_mps3",
+    "peak_mps2",
+    "hold_s",
+    "duration_s",
+    "time_step_s",
+    "forward_limit_deg",
+    "backward_limit_deg",
+];
+
+/// The scenario of one peer case, its values in [`PEER_COLUMNS`] order. `onset_s`
+/// is the profile's onset (the controller acts from 0, as in the peers); the stature
+/// is L/0.575 (unused by the model once the foot is given).
+pub fn peer_case_scenario(c: &[f64; 20]) -> Scenario {
+    use crate::{Ankle, Criteria, DelayedPd, InitialState, Passenger, Trapezoid};
+    let stature = c[1] / crate::passenger::COM_HEIGHT_PER_STATURE;
+    let mut passenger = Passenger::from_mass_and_com(c[0], c[1], stature);
+    passenger.inertia_com_kgm2 = c[2];
+    passenger.facing = if c[3] < 0.0 {
+        Facing::Backward
+    } else {
+        Facing::Forward
+    };
+    let mut criteria = Criteria::new(&[Criterion::Angle, Criterion::Cop]);
+    criteria.forward_limit_rad = c[18].to_radians();
+    criteria.backward_limit_rad = c[19].to_radians();
+    Scenario {
+        passenger,
+        ankle: Ankle {
+            passive_stiffness_nm_per_rad: c[4],
+            passive_damping_nms_per_rad: c[5],
+            max_torque_nm: Some(c[6]),
+            toe_m: c[7],
+            heel_m: c[8],
+        },
+        controller: Controller::DelayedPd(DelayedPd {
+            gain_nm_per_rad: c[9],
+            damping_nms_per_rad: c[10],
+            delay_s: c[11],
+            onset_s: 0.0,
+        }),
+        criteria,
+        profile: Profile::Trapezoid(Trapezoid {
+            onset_s: c[12],
+            jerk_mps3: c[13],
+            peak_mps2: c[14],
+            hold_s: c[15],
+        }),
+        duration_s: c[16],
+        time_step_s: c[17],
+        initial: InitialState::default(),
+    }
+}
+
+/// Reads a peer case file: one scenario per row, in file order.
+pub fn read_peer_cases(path: &Path) -> Result<Vec<Scenario>, FileError> {
+    let err = |message: String| FileError {
+        file: Some(path.display().to_string()),
+        line: None,
+        key: None,
+        message,
+        fix: "write the case file with bench/peers/make_cases.py (format: bench/peers/README.md)"
+            .into(),
+    };
+    let mut r = csv::Reader::from_path(path).map_err(|e| err(format!("cannot read it ({e})")))?;
+    let header = r
+        .headers()
+        .map_err(|e| err(format!("no header ({e})")))?
+        .clone();
+    let mut col = [0usize; 20];
+    for (k, name) in PEER_COLUMNS.iter().enumerate() {
+        col[k] = header
+            .iter()
+            .position(|h| h.trim() == *name)
+            .ok_or_else(|| err(format!("has no column `{name}`")))?;
+    }
+    let mut out = Vec::new();
+    for (row, rec) in r.records().enumerate() {
+        let rec = rec.map_err(|e| err(format!("row {}: {e}", row + 1)))?;
+        let mut c = [0.0; 20];
+        for k in 0..20 {
+            let field = rec.get(col[k]).unwrap_or("").trim();
+            c[k] = field.parse().map_err(|_| {
+                err(format!(
+                    "case {row}: {} = `{field}` is not a number",
+                    PEER_COLUMNS[k]
+                ))
+            })?;
+        }
+        out.push(peer_case_scenario(&c));
+    }
+    Ok(out)
+}

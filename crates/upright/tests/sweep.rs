@@ -1,0 +1,280 @@
+//! Sweeps, populations and the envelope: grid values, case order, determinism
+//! across thread counts, RNG stream independence, bisection accuracy.
+
+use upright::scenario_file::{load_str, LoadedScenario};
+use upright::sweep::{grid_value, parse_range, run_chunked, Axis, CaseResult, Sweep};
+use upright::{simulate, Profile, RunOptions, StopRule};
+
+fn base() -> LoadedScenario {
+    load_str("", None, &[]).unwrap()
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn grid_values_hit_both_ends_exactly() {
+    for &(a, b, n) in &[
+        (-1.0, -3.0, 21u64),
+        (0.1, 0.7, 7),
+        (0.08, 0.15, 1000),
+        (1e-3, 0.3, 3),
+    ] {
+        assert_eq!(grid_value(a, b, n, 0), a);
+        assert_eq!(grid_value(a, b, n, n - 1), b);
+        for i in 1..n - 1 {
+            let v = grid_value(a, b, n, i);
+            let expected = a + i as f64 * (b - a) / (n - 1) as f64;
+            assert_eq!(v, expected, "value {i} is computed from i, not accumulated");
+        }
+    }
+    let axis = Axis::parse("profile.peak_mps2=-1:-3:21").unwrap();
+    assert_eq!(axis.values.len(), 21);
+    assert_eq!(axis.values[20].as_float(), Some(-3.0));
+    assert_eq!(axis.values[10].as_float(), Some(-2.0));
+    assert_eq!(
+        parse_range("0:1:1"),
+        Err("COUNT 1 with START 0 ≠ END 1: one value cannot span a range".into())
+    );
+}
+
+#[test]
+fn list_values_are_read_like_set_values() {
+    let a = Axis::parse("passenger.facing=forward,backward").unwrap();
+    assert_eq!(a.values.len(), 2);
+    assert_eq!(a.values[1].as_str(), Some("backward"));
+    let a = Axis::parse("controller.delay_s=0.08,0.1,0.15").unwrap();
+    assert_eq!(a.values[2].as_float(), Some(0.15));
+    let a = Axis::parse(r#"criteria.use=["cop"],["cop","angle"]"#).unwrap();
+    assert_eq!(a.values.len(), 2);
+    assert!(a.values[1].is_array());
+}
+
+#[test]
+fn bad_vary_expressions_name_the_fix() {
+    let e = Axis::parse("profile.peak_mps=-1:-3:5").unwrap_err();
+    assert!(
+        e.to_string().contains("did you mean `profile.peak_mps2`"),
+        "{e}"
+    );
+    for bad in [
+        "profile.peak_mps2",
+        "profile.peak_mps2=",
+        "profile.peak_mps2=1:2:x",
+        "profile.peak_mps2=1:2:0",
+        "profile=1,2",
+    ] {
+        let e = Axis::parse(bad).unwrap_err().to_string();
+        assert!(e.contains("--vary") && e.contains("fix"), "{bad}: {e}");
+    }
+    // A value the scenario cannot take is refused before anything runs.
+    let axes = vec![Axis::parse("passenger.mass_kg=70,-5").unwrap()];
+    let e = Sweep::new(&base(), None, axes).unwrap_err().to_string();
+    assert!(e.contains("passenger.mass_kg") && e.contains("-5"), "{e}");
+    // A key the scenario's controller kind does not take.
+    let axes = vec![Axis::parse("controller.horizon_s=0.1,0.2").unwrap()];
+    let e = Sweep::new(&base(), None, axes).unwrap_err().to_string();
+    assert!(e.contains("controller.horizon_s"), "{e}");
+}
+
+#[test]
+fn cases_are_numbered_first_axis_slowest() {
+    let axes = vec![
+        Axis::parse("profile.peak_mps2=-1:-3:3").unwrap(),
+        Axis::parse("passenger.facing=forward,backward").unwrap(),
+    ];
+    let s = Sweep::new(&base(), None, axes).unwrap();
+    assert_eq!(s.len(), 6);
+    assert_eq!(s.indices(0), vec![0, 0]);
+    assert_eq!(s.indices(1), vec![0, 1]);
+    assert_eq!(s.indices(2), vec![1, 0]);
+    assert_eq!(s.indices(5), vec![2, 1]);
+    let sc = s.scenario(3).unwrap();
+    let Profile::Trapezoid(t) = &sc.profile else {
+        panic!("the preset is expanded to a trapezoid")
+    };
+    assert_eq!(t.peak_mps2, -2.0);
+    assert_eq!(sc.passenger.facing, upright::Facing::Backward);
+}
+
+/// The fast path sets exactly what the resolver would, defaults re-derived.
+#[test]
+fn fast_path_matches_the_resolver() {
+    let sets = [
+        vec!["profile.peak_mps2=-0.5:-3:4", "profile.jerk_mps3=1,20"],
+        vec!["profile.hold_s=0,1,5", "profile.onset_s=0,0.3"],
+        vec![
+            "controller.delay_s=0.003,0.1,0.2",
+            "controller.gain_nm_per_rad=900,1200",
+        ],
+        vec![
+            "controller.damping_nms_per_rad=300,500",
+            "controller.onset_s=0,0.2",
+        ],
+        vec![
+            "ankle.passive_stiffness_nm_per_rad=40,95",
+            "ankle.passive_damping_nms_per_rad=11,69",
+        ],
+        vec![
+            "ankle.max_torque_nm=100,200",
+            "ankle.toe_m=0.15,0.2",
+            "ankle.heel_m=0.04,0.06",
+        ],
+        vec![
+            "criteria.forward_limit_deg=5,10",
+            "criteria.backward_limit_deg=4,8",
+        ],
+        vec![
+            "duration_s=3,6",
+            "time_step_s=0.001,0.005",
+            "passenger.facing=forward,backward",
+        ],
+        vec!["initial.theta_rad=0,0.01", "initial.omega_radps=0,-0.05"],
+    ];
+    for keys in sets {
+        let axes = keys.iter().map(|k| Axis::parse(k).unwrap()).collect();
+        let s = Sweep::new(&base(), None, axes).unwrap();
+        assert!(s.uses_fast_path(), "{keys:?}");
+        for i in 0..s.len() {
+            assert_eq!(
+                s.scenario(i).unwrap(),
+                s.scenario_via_table(i).unwrap(),
+                "{keys:?} case {i}"
+            );
+        }
+    }
+    // Passenger size rescales the default ankle and controller: resolver only.
+    let s = Sweep::new(
+        &base(),
+        None,
+        vec![Axis::parse("passenger.mass_kg=60,90").unwrap()],
+    )
+    .unwrap();
+    assert!(!s.uses_fast_path());
+    let (a, b) = (s.scenario(0).unwrap(), s.scenario(1).unwrap());
+    assert!(a.ankle.passive_stiffness_nm_per_rad < b.ankle.passive_stiffness_nm_per_rad);
+}
+
+fn grid() -> Sweep {
+    let axes = vec![
+        Axis::parse("profile.peak_mps2=-0.5:-3:6").unwrap(),
+        Axis::parse("controller.delay_s=0.08,0.12,0.16").unwrap(),
+        Axis::parse("passenger.mass_kg=60,90").unwrap(),
+    ];
+    Sweep::new(&base(), None, axes).unwrap()
+}
+
+fn run_all(s: &Sweep, threads: usize, chunk: u64) -> Vec<(u64, Result<CaseResult, String>)> {
+    let mut rows = Vec::new();
+    pool(threads).install(|| {
+        run_chunked(
+            s.len(),
+            chunk,
+            |ws, i| (i, s.evaluate(ws, i)),
+            |_, mut out| {
+                rows.append(&mut out);
+                true
+            },
+        )
+    });
+    rows
+}
+
+#[test]
+fn rows_come_in_case_order_and_match_a_direct_simulation() {
+    let s = grid();
+    let rows = run_all(&s, 2, 5);
+    assert_eq!(rows.len() as u64, s.len());
+    for (k, (i, r)) in rows.iter().enumerate() {
+        assert_eq!(*i, k as u64);
+        let direct = simulate(
+            &s.scenario_via_table(*i).unwrap(),
+            &RunOptions {
+                record_trajectory: false,
+                stop: StopRule::FootOff,
+            },
+        )
+        .unwrap();
+        assert_eq!(r.as_ref().unwrap(), &CaseResult::of(&direct));
+    }
+    assert!(rows
+        .iter()
+        .any(|(_, r)| r.as_ref().unwrap().foot_off_s().is_some()));
+    assert!(rows
+        .iter()
+        .any(|(_, r)| r.as_ref().unwrap().foot_off_s().is_none()));
+}
+
+#[test]
+fn results_are_bit_identical_across_thread_counts_and_chunks() {
+    let s = grid();
+    let one = run_all(&s, 1, 1000);
+    let two = run_all(&s, 2, 7);
+    assert_eq!(one.len(), two.len());
+    for ((i, a), (j, b)) in one.iter().zip(&two) {
+        assert_eq!(i, j);
+        let (a, b) = (a.as_ref().unwrap(), b.as_ref().unwrap());
+        assert_eq!(
+            a.foot_off_s().map(f64::to_bits),
+            b.foot_off_s().map(f64::to_bits)
+        );
+        assert_eq!(
+            a.peaks.theta_rad.max.value.to_bits(),
+            b.peaks.theta_rad.max.value.to_bits()
+        );
+        assert_eq!(a, b);
+    }
+}
+
+#[test]
+fn stopping_after_a_chunk_keeps_a_prefix() {
+    let s = grid();
+    let mut seen = Vec::new();
+    let done = pool(2).install(|| {
+        run_chunked(
+            s.len(),
+            4,
+            |_, i| i,
+            |start, out| {
+                assert_eq!(start, seen.len() as u64);
+                seen.extend(out);
+                seen.len() < 8
+            },
+        )
+    });
+    assert_eq!(done, 8);
+    assert_eq!(seen, (0..8).collect::<Vec<u64>>());
+}
+
+#[test]
+fn peer_case_file_is_read_in_column_order() {
+    let dir = std::env::temp_dir().join(format!("upright-peer-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("cases.csv");
+    let header = upright::sweep::PEER_COLUMNS.join(",");
+    std::fs::write(
+        &path,
+        format!("{header}\n77.3,1.0079,6.5,-1,76.4,48.9,200.0,0.2132,0.0533,1100.0,527.0,0.1,0.5,9.3,-2.5,2.0,5.0,0.001,10.0,8.0\n"),
+    )
+    .unwrap();
+    let cases = upright::sweep::read_peer_cases(&path).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(cases.len(), 1);
+    let c = &cases[0];
+    c.validate().unwrap();
+    assert_eq!(c.passenger.facing, upright::Facing::Backward);
+    assert_eq!(c.passenger.inertia_com_kgm2, 6.5);
+    assert_eq!(c.time_step_s, 0.001);
+    let Profile::Trapezoid(t) = &c.profile else {
+        panic!()
+    };
+    assert_eq!(
+        (t.onset_s, t.jerk_mps3, t.peak_mps2, t.hold_s),
+        (0.5, 9.3, -2.5, 2.0)
+    );
+    assert!((c.criteria.forward_limit_rad - 10f64.to_radians()).abs() < 1e-15);
+}
