@@ -18,6 +18,8 @@ pub struct Body {
     pub mgl_nm: f64,
     /// M·L \[kg·m\].
     pub ml_kgm: f64,
+    /// 1/ω₀ = √(L/g) \[s\], for the extrapolated CoM.
+    pub inv_w0_s: f64,
 }
 
 impl Body {
@@ -29,8 +31,45 @@ impl Body {
             inertia_kgm2: passenger.inertia_ankle_kgm2(),
             mgl_nm: passenger.gravity_stiffness_nm_per_rad(),
             ml_kgm: passenger.mass_kg * passenger.com_height_m,
+            inv_w0_s: (passenger.com_height_m / GRAVITY_MPS2).sqrt(),
         }
     }
+}
+
+/// Below this |θ| \[rad\] [`sin_cos`] uses its polynomial; above, the C library.
+pub const POLY_SIN_COS_MAX_RAD: f64 = 0.8;
+
+/// (sin θ, cos θ), fast where passengers are: for |θ| < 0.8 rad (46°) by their Taylor
+/// series to the x¹⁷ and x¹⁸ terms in Horner form (truncation below 1e-16 relative,
+/// within a few ulp of the C library, tested), otherwise by `f64::sin_cos`. The
+/// polynomial is exactly odd / even, so mirrored runs stay bit-identical mirrors;
+/// the same input always takes the same branch, so runs stay deterministic.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() >= POLY_SIN_COS_MAX_RAD {
+        return x.sin_cos();
+    }
+    let z = x * x;
+    // sin x = x·(1 − z/(2·3)·(1 − z/(4·5)·(1 − …)))
+    let mut s = 1.0 - z * (1.0 / (16.0 * 17.0));
+    s = 1.0 - z * (1.0 / (14.0 * 15.0)) * s;
+    s = 1.0 - z * (1.0 / (12.0 * 13.0)) * s;
+    s = 1.0 - z * (1.0 / (10.0 * 11.0)) * s;
+    s = 1.0 - z * (1.0 / (8.0 * 9.0)) * s;
+    s = 1.0 - z * (1.0 / (6.0 * 7.0)) * s;
+    s = 1.0 - z * (1.0 / (4.0 * 5.0)) * s;
+    s = 1.0 - z * (1.0 / (2.0 * 3.0)) * s;
+    // cos x = 1 − z/(1·2)·(1 − z/(3·4)·(1 − …))
+    let mut c = 1.0 - z * (1.0 / (17.0 * 18.0));
+    c = 1.0 - z * (1.0 / (15.0 * 16.0)) * c;
+    c = 1.0 - z * (1.0 / (13.0 * 14.0)) * c;
+    c = 1.0 - z * (1.0 / (11.0 * 12.0)) * c;
+    c = 1.0 - z * (1.0 / (9.0 * 10.0)) * c;
+    c = 1.0 - z * (1.0 / (7.0 * 8.0)) * c;
+    c = 1.0 - z * (1.0 / (5.0 * 6.0)) * c;
+    c = 1.0 - z * (1.0 / (3.0 * 4.0)) * c;
+    c = 1.0 - z * (1.0 / (1.0 * 2.0)) * c;
+    (x * s, c)
 }
 
 /// Angular acceleration θ̈ \[rad/s²\] of the body about the ankle, floor motion
@@ -78,8 +117,8 @@ pub fn vertical_force_n(
 pub fn xcom_m(body: &Body, sin_cos: (f64, f64), omega_radps: f64, accel_body_mps2: f64) -> f64 {
     let (s, c) = sin_cos;
     let l = body.com_height_m;
-    let w0_sq = GRAVITY_MPS2 / l;
-    l * s + l * omega_radps * c / w0_sq.sqrt() - accel_body_mps2 / w0_sq
+    let inv_w0 = body.inv_w0_s;
+    l * s + l * omega_radps * c * inv_w0 - accel_body_mps2 * inv_w0 * inv_w0
 }
 
 /// Mechanical energy \[J\] of the free pendulum with an ankle spring of stiffness
@@ -90,4 +129,24 @@ pub fn energy_j(body: &Body, k_nm_per_rad: f64, theta_rad: f64, omega_radps: f64
     0.5 * body.inertia_kgm2 * omega_radps * omega_radps
         + 0.5 * k_nm_per_rad * theta_rad * theta_rad
         + body.mgl_nm * theta_rad.cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The polynomial agrees with the C library to a few ulp over its range, and
+    /// switches to it beyond.
+    #[test]
+    fn polynomial_sin_cos_matches_libm() {
+        let mut worst: f64 = 0.0;
+        for i in -8000..=8000 {
+            let x = i as f64 * 1e-4 + 1.234_567e-6;
+            let (s, c) = sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 4.0 * f64::EPSILON, "worst {worst:e}");
+        assert_eq!(sin_cos(1.0), 1.0f64.sin_cos());
+        assert_eq!(sin_cos(-0.3).0, -sin_cos(0.3).0);
+    }
 }

@@ -35,11 +35,12 @@ pub enum SimulationError {
     /// The scenario failed validation.
     #[error(transparent)]
     Invalid(#[from] InvalidParameter),
-    /// The state became NaN or infinite: the parameters drove the model outside
-    /// what floating point can represent.
+    /// The integration failed: the state or a torque became NaN or infinite, or θ
+    /// jumped past 180° in one step (the step is too long for the stiffness: RK4 is
+    /// unstable there).
     #[error(
-        "the simulation state became non-finite at t = {time_s} s (θ = {theta_rad} rad, ω = {omega_radps} rad/s). \
-         Fix: check for extreme gains, inertia or time step; a smaller time_step_s may help"
+        "the integration became unstable (a non-finite or runaway state) at t = {time_s} s (θ = {theta_rad} rad, ω = {omega_radps} rad/s). \
+         Fix: use a smaller time_step_s, or check for extreme gains, stiffness or inertia"
     )]
     NonFinite {
         /// Time \[s\] of the first non-finite state.

@@ -19,6 +19,8 @@ pub struct Node {
     pub alpha_left: f64,
     /// θ̈ just after `t` \[rad/s²\].
     pub alpha_right: f64,
+    /// 1/(t_next − t) \[1/s\], set when the next node is pushed (0 until then).
+    pub inv_h: f64,
 }
 
 /// Cubic Hermite interpolation on \[t0, t1\] of y with slopes m.
@@ -34,12 +36,21 @@ pub fn hermite(t0: f64, t1: f64, y0: f64, m0: f64, y1: f64, m1: f64, t: f64) -> 
         + (s3 - s2) * h * m1
 }
 
-/// θ and ω between two nodes, by cubic Hermite interpolation.
+/// θ and ω between two nodes, by cubic Hermite interpolation (the same as
+/// [`hermite`] on each, with the basis computed once).
 #[inline]
 pub fn interpolate(a: &Node, b: &Node, t: f64) -> (f64, f64) {
+    let h = b.t - a.t;
+    let s = (t - a.t) * if a.inv_h > 0.0 { a.inv_h } else { 1.0 / h };
+    let s2 = s * s;
+    let s3 = s2 * s;
+    let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+    let h10 = (s3 - 2.0 * s2 + s) * h;
+    let h01 = -2.0 * s3 + 3.0 * s2;
+    let h11 = (s3 - s2) * h;
     (
-        hermite(a.t, b.t, a.theta, a.omega, b.theta, b.omega, t),
-        hermite(a.t, b.t, a.omega, a.alpha_right, b.omega, b.alpha_left, t),
+        h00 * a.theta + h10 * a.omega + h01 * b.theta + h11 * b.omega,
+        h00 * a.omega + h10 * a.alpha_right + h01 * b.omega + h11 * b.alpha_left,
     )
 }
 
@@ -61,7 +72,10 @@ impl History {
 
     /// Appends a node; times must increase.
     pub fn push(&mut self, node: Node) {
-        debug_assert!(self.nodes.last().is_none_or(|n| n.t < node.t));
+        if let Some(prev) = self.nodes.last_mut() {
+            debug_assert!(prev.t < node.t);
+            prev.inv_h = 1.0 / (node.t - prev.t);
+        }
         self.nodes.push(node);
     }
 
@@ -89,11 +103,13 @@ impl History {
         }
         let last = nodes.len() - 1;
         let mut i = self.hint.min(last);
-        while i > 0 && nodes[i].t > t {
-            i -= 1;
-        }
+        // Queries move forward in time, a step at a time: try forward first.
         while i < last && nodes[i + 1].t <= t {
             i += 1;
+        }
+        // t > nodes[0].t, so this stops at 0 at the latest.
+        while nodes[i].t > t {
+            i -= 1;
         }
         self.hint = i;
         if i == last {

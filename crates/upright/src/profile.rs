@@ -41,20 +41,6 @@ impl Trapezoid {
         let t0 = self.onset_s;
         [t0, t0 + r, t0 + r + self.hold_s, t0 + 2.0 * r + self.hold_s]
     }
-
-    fn accel_mps2(&self, t: f64) -> f64 {
-        let [t0, t1, t2, t3] = self.corners();
-        let s = self.peak_mps2.signum() * self.jerk_mps3;
-        if t <= t0 || t >= t3 {
-            0.0
-        } else if t < t1 {
-            s * (t - t0)
-        } else if t <= t2 {
-            self.peak_mps2
-        } else {
-            s * (t3 - t)
-        }
-    }
 }
 
 /// A step: the acceleration jumps to `accel_mps2` at `onset_s` and, when
@@ -97,6 +83,60 @@ impl Samples {
     }
 }
 
+/// A profile prepared for fast evaluation in the integrator's inner loop: the
+/// trapezoid's corners and slope are computed once instead of at every call.
+#[derive(Debug, Clone, Copy)]
+pub enum CompiledProfile<'a> {
+    /// Corners t0 ≤ t1 ≤ t2 ≤ t3, signed ramp slope and peak.
+    Trapezoid {
+        /// Corners \[s\].
+        corners: [f64; 4],
+        /// Signed jerk \[m/s³\].
+        slope: f64,
+        /// Peak \[m/s²\].
+        peak: f64,
+    },
+    /// Step.
+    Step(&'a Step),
+    /// Samples.
+    Samples(&'a Samples),
+}
+
+impl CompiledProfile<'_> {
+    /// a(t) \[m/s²\], as [`Profile::accel_mps2`].
+    #[inline]
+    pub fn accel_mps2(&self, t: f64, side: Side) -> f64 {
+        match *self {
+            CompiledProfile::Trapezoid {
+                corners: [t0, t1, t2, t3],
+                slope,
+                peak,
+            } => {
+                if t <= t0 || t >= t3 {
+                    0.0
+                } else if t < t1 {
+                    slope * (t - t0)
+                } else if t <= t2 {
+                    peak
+                } else {
+                    slope * (t3 - t)
+                }
+            }
+            CompiledProfile::Step(p) => {
+                let end = p.duration_s.map_or(f64::INFINITY, |d| p.onset_s + d);
+                let after_on = t > p.onset_s || (t == p.onset_s && side == Side::Right);
+                let before_off = t < end || (t == end && side == Side::Left);
+                if after_on && before_off {
+                    p.accel_mps2
+                } else {
+                    0.0
+                }
+            }
+            CompiledProfile::Samples(p) => p.accel_mps2(t, side),
+        }
+    }
+}
+
 /// A vehicle acceleration profile.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -112,19 +152,19 @@ pub enum Profile {
 impl Profile {
     /// Vehicle acceleration a(t) \[m/s²\], the one-sided limit `side` where it jumps.
     pub fn accel_mps2(&self, t: f64, side: Side) -> f64 {
+        self.compile().accel_mps2(t, side)
+    }
+
+    /// Prepares the profile for repeated evaluation.
+    pub fn compile(&self) -> CompiledProfile<'_> {
         match self {
-            Profile::Trapezoid(p) => p.accel_mps2(t),
-            Profile::Step(p) => {
-                let end = p.duration_s.map_or(f64::INFINITY, |d| p.onset_s + d);
-                let after_on = t > p.onset_s || (t == p.onset_s && side == Side::Right);
-                let before_off = t < end || (t == end && side == Side::Left);
-                if after_on && before_off {
-                    p.accel_mps2
-                } else {
-                    0.0
-                }
-            }
-            Profile::Samples(p) => p.accel_mps2(t, side),
+            Profile::Trapezoid(p) => CompiledProfile::Trapezoid {
+                corners: p.corners(),
+                slope: p.peak_mps2.signum() * p.jerk_mps3,
+                peak: p.peak_mps2,
+            },
+            Profile::Step(p) => CompiledProfile::Step(p),
+            Profile::Samples(p) => CompiledProfile::Samples(p),
         }
     }
 

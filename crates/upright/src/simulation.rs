@@ -11,7 +11,7 @@ use crate::integrator::{locate_crossing, rk4_step};
 use crate::outcome::{
     CriterionResult, Crossing, EndReason, Outcome, Peaks, Range, SimulationResult,
 };
-use crate::profile::{Profile, Side};
+use crate::profile::{CompiledProfile, Side};
 use crate::scenario::Scenario;
 use crate::trajectory::{Trajectory, STIFFNESS_MIN_THETA_RAD};
 
@@ -61,6 +61,19 @@ pub struct Observation {
     pub xcom_m: f64,
 }
 
+/// What [`Model::torques`] computes.
+#[derive(Debug, Clone, Copy)]
+struct Torques {
+    accel_mps2: f64,
+    accel_body_mps2: f64,
+    passive_nm: f64,
+    active_demand_nm: f64,
+    demand_nm: f64,
+    ankle_nm: f64,
+    alpha_radps2: f64,
+    sc: (f64, f64),
+}
+
 /// The scenario turned into the constants the inner loop needs.
 #[derive(Debug, Clone)]
 pub struct Model<'a> {
@@ -72,7 +85,7 @@ pub struct Model<'a> {
     controller: &'a Controller,
     /// When the controller starts to act \[s\].
     controller_onset_s: f64,
-    profile: &'a Profile,
+    profile: CompiledProfile<'a>,
     toe_m: f64,
     heel_m: f64,
     forward_limit_rad: f64,
@@ -98,7 +111,7 @@ impl<'a> Model<'a> {
             max_torque: s.ankle.max_torque_nm.unwrap_or(f64::INFINITY),
             controller: &s.controller,
             controller_onset_s,
-            profile: &s.profile,
+            profile: s.profile.compile(),
             toe_m: s.ankle.toe_m,
             heel_m: s.ankle.heel_m,
             forward_limit_rad: s.criteria.forward_limit_rad,
@@ -111,17 +124,17 @@ impl<'a> Model<'a> {
         &self.body
     }
 
-    /// Evaluates the model at time `t` (one-sided limit `side`) in state (θ, ω).
-    /// `history` supplies delayed states.
+    /// The ankle torques and θ̈ at time `t` (one-sided limit `side`) in state (θ, ω):
+    /// all an RK4 stage needs. Returns (a, a_b, passive, active demand, ankle, θ̈, sin/cos).
     #[inline]
-    pub fn observe(
+    fn torques(
         &self,
         t: f64,
         side: Side,
         theta: f64,
         omega: f64,
         history: &mut History,
-    ) -> Observation {
+    ) -> Torques {
         let accel_mps2 = self.profile.accel_mps2(t, side);
         let accel_body_mps2 = self.facing_sign * accel_mps2;
         let passive_nm = self.stiffness * theta + self.damping * omega;
@@ -145,10 +158,10 @@ impl<'a> Model<'a> {
         };
         let demand_nm = passive_nm + active_demand_nm;
         let ankle_nm = demand_nm.clamp(-self.max_torque, self.max_torque);
-        let sc = theta.sin_cos();
+        let sc = dynamics::sin_cos(theta);
         let alpha_radps2 =
             dynamics::angular_acceleration_radps2(&self.body, sc, accel_body_mps2, ankle_nm);
-        Observation {
+        Torques {
             accel_mps2,
             accel_body_mps2,
             passive_nm,
@@ -156,8 +169,38 @@ impl<'a> Model<'a> {
             demand_nm,
             ankle_nm,
             alpha_radps2,
-            fz_n: dynamics::vertical_force_n(&self.body, sc, omega, alpha_radps2),
-            xcom_m: dynamics::xcom_m(&self.body, sc, omega, accel_body_mps2),
+            sc,
+        }
+    }
+
+    /// θ̈ \[rad/s²\] at time `t` in state (θ, ω): the right-hand side of eq. M1.
+    #[inline]
+    pub fn alpha(&self, t: f64, side: Side, theta: f64, omega: f64, history: &mut History) -> f64 {
+        self.torques(t, side, theta, omega, history).alpha_radps2
+    }
+
+    /// Evaluates the model at time `t` (one-sided limit `side`) in state (θ, ω):
+    /// torques, θ̈, ground force and extrapolated CoM. `history` supplies delayed states.
+    #[inline]
+    pub fn observe(
+        &self,
+        t: f64,
+        side: Side,
+        theta: f64,
+        omega: f64,
+        history: &mut History,
+    ) -> Observation {
+        let q = self.torques(t, side, theta, omega, history);
+        Observation {
+            accel_mps2: q.accel_mps2,
+            accel_body_mps2: q.accel_body_mps2,
+            passive_nm: q.passive_nm,
+            active_demand_nm: q.active_demand_nm,
+            demand_nm: q.demand_nm,
+            ankle_nm: q.ankle_nm,
+            alpha_radps2: q.alpha_radps2,
+            fz_n: dynamics::vertical_force_n(&self.body, q.sc, omega, q.alpha_radps2),
+            xcom_m: dynamics::xcom_m(&self.body, q.sc, omega, q.accel_body_mps2),
         }
     }
 
@@ -336,6 +379,7 @@ pub fn simulate_in(
         omega,
         alpha_left: 0.0,
         alpha_right: 0.0,
+        inv_h: 0.0,
     });
     let mut obs = model.observe(0.0, Side::Right, theta, omega, history);
     {
@@ -349,11 +393,13 @@ pub fn simulate_in(
     let mut tracker = Tracker::new(0.0, theta, &obs);
     let mut crossings: [Option<Crossing>; 4] = [None; 4];
     let mut foot_off: Option<(f64, Criterion, Direction)> = None;
-    // Signals at the start of the current step, per enabled criterion.
-    let mut sig: Vec<(f64, f64)> = enabled
-        .iter()
-        .map(|&c| model.signals(c, theta, &obs))
-        .collect();
+    // Signals at the start and the end of the current step, per enabled criterion.
+    let mut sig = [(0.0, 0.0); 4];
+    let mut sig_end = [(0.0, 0.0); 4];
+    for (k, &c) in enabled.iter().enumerate() {
+        sig[k] = model.signals(c, theta, &obs);
+    }
+    let mut crossed = 0usize;
     // A criterion already past its limit at t = 0 fires at 0.
     for (k, &c) in enabled.iter().enumerate() {
         let (f, b) = sig[k];
@@ -367,6 +413,7 @@ pub fn simulate_in(
                 time_s: 0.0,
                 direction,
             });
+            crossed += 1;
             if foot_off.is_none() {
                 foot_off = Some((0.0, c, direction));
             }
@@ -383,7 +430,7 @@ pub fn simulate_in(
             end_reason = EndReason::FootOff;
             break;
         }
-        if !enabled.is_empty() && enabled.iter().all(|c| crossings[c.index()].is_some()) {
+        if !enabled.is_empty() && crossed == enabled.len() {
             end_reason = EndReason::AllCriteria;
             break;
         }
@@ -410,83 +457,100 @@ pub fn simulate_in(
             h,
             (theta, omega),
             obs.alpha_radps2,
-            |tt, side, th, om| model.observe(tt, side, th, om, history).alpha_radps2,
+            |tt, side, th, om| model.alpha(tt, side, th, om, history),
         );
-        if !(th1.is_finite() && om1.is_finite()) {
+        // A run stops when |θ| reaches 90°, so one step past 180° (or a non-finite
+        // state or torque) is the integrator failing, not the passenger falling.
+        let obs_left = model.observe(t1, Side::Left, th1, om1, history);
+        if !(th1.abs() <= std::f64::consts::PI
+            && om1.is_finite()
+            && obs_left.demand_nm.is_finite()
+            && obs_left.fz_n.is_finite()
+            && obs_left.xcom_m.is_finite())
+        {
             return Err(SimulationError::NonFinite {
                 time_s: t1,
                 theta_rad: th1,
                 omega_radps: om1,
             });
         }
-        let obs_left = model.observe(t1, Side::Left, th1, om1, history);
         let end = Node {
             t: t1,
             theta: th1,
             omega: om1,
             alpha_left: obs_left.alpha_radps2,
             alpha_right: obs_left.alpha_radps2,
+            inv_h: 0.0,
         };
         history.push(end);
 
-        // Criteria over (t, t1].
+        // Criteria over (t, t1]. Fast path: no signal reached zero in this step.
+        let mut fired = false;
+        for k in 0..enabled.len() {
+            let s1 = model.signals(enabled[k], th1, &obs_left);
+            fired |= (s1.0 >= 0.0 || s1.1 >= 0.0) && crossings[enabled[k].index()].is_none();
+            sig_end[k] = s1;
+        }
         let mut step_foot_off: Option<(f64, Criterion, Direction, f64, f64, Observation)> = None;
-        for (k, &c) in enabled.iter().enumerate() {
-            let (f1, b1) = model.signals(c, th1, &obs_left);
-            let (f0, b0) = sig[k];
-            sig[k] = (f1, b1);
-            if crossings[c.index()].is_some() {
-                continue;
-            }
-            let mut best: Option<(f64, Direction)> = None;
-            for (g0, g1, dir, sign) in [
-                (f0, f1, Direction::Forward, 0usize),
-                (b0, b1, Direction::Backward, 1usize),
-            ] {
-                if g1 < 0.0 {
+        if fired {
+            for (k, &c) in enabled.iter().enumerate() {
+                let (f1, b1) = sig_end[k];
+                let (f0, b0) = sig[k];
+                if crossings[c.index()].is_some() {
                     continue;
                 }
-                let tc = if g0 >= 0.0 {
-                    t
-                } else {
-                    locate_crossing(
-                        |tau| {
-                            let (th, om) = history::interpolate(&start, &end, tau);
-                            let o = model.observe(tau, Side::Right, th, om, history);
-                            let (sf, sb) = model.signals(c, th, &o);
-                            if sign == 0 {
-                                sf
-                            } else {
-                                sb
-                            }
-                        },
-                        t,
-                        g0,
-                        t1,
-                        g1,
-                        CROSSING_TOLERANCE_S,
-                    )
-                };
-                if best.is_none_or(|(tb, _)| tc < tb) {
-                    best = Some((tc, dir));
-                }
-            }
-            if let Some((tc, direction)) = best {
-                crossings[c.index()] = Some(Crossing {
-                    time_s: tc,
-                    direction,
-                });
-                if foot_off.is_none() && step_foot_off.as_ref().is_none_or(|x| tc < x.0) {
-                    let (th, om) = if tc <= t {
-                        (start.theta, start.omega)
+                let mut best: Option<(f64, Direction)> = None;
+                for (g0, g1, dir, sign) in [
+                    (f0, f1, Direction::Forward, 0usize),
+                    (b0, b1, Direction::Backward, 1usize),
+                ] {
+                    if g1 < 0.0 {
+                        continue;
+                    }
+                    let tc = if g0 >= 0.0 {
+                        t
                     } else {
-                        history::interpolate(&start, &end, tc)
+                        locate_crossing(
+                            |tau| {
+                                let (th, om) = history::interpolate(&start, &end, tau);
+                                let o = model.observe(tau, Side::Right, th, om, history);
+                                let (sf, sb) = model.signals(c, th, &o);
+                                if sign == 0 {
+                                    sf
+                                } else {
+                                    sb
+                                }
+                            },
+                            t,
+                            g0,
+                            t1,
+                            g1,
+                            CROSSING_TOLERANCE_S,
+                        )
                     };
-                    let o = model.observe(tc, Side::Right, th, om, history);
-                    step_foot_off = Some((tc, c, direction, th, om, o));
+                    if best.is_none_or(|(tb, _)| tc < tb) {
+                        best = Some((tc, dir));
+                    }
+                }
+                if let Some((tc, direction)) = best {
+                    crossings[c.index()] = Some(Crossing {
+                        time_s: tc,
+                        direction,
+                    });
+                    crossed += 1;
+                    if foot_off.is_none() && step_foot_off.as_ref().is_none_or(|x| tc < x.0) {
+                        let (th, om) = if tc <= t {
+                            (start.theta, start.omega)
+                        } else {
+                            history::interpolate(&start, &end, tc)
+                        };
+                        let o = model.observe(tc, Side::Right, th, om, history);
+                        step_foot_off = Some((tc, c, direction, th, om, o));
+                    }
                 }
             }
         }
+        sig[..enabled.len()].copy_from_slice(&sig_end[..enabled.len()]);
         if let Some((tc, c, direction, th, _om, o)) = step_foot_off {
             tracker.include(tc, th, &o);
             foot_off = Some((tc, c, direction));
