@@ -462,12 +462,12 @@ pub fn simulate_in(
         // A run stops when |θ| reaches 90°, so one step past 180° (or a non-finite
         // state or torque) is the integrator failing, not the passenger falling.
         let obs_left = model.observe(t1, Side::Left, th1, om1, history);
-        if !(th1.abs() <= std::f64::consts::PI
+        let sane = th1.abs() <= std::f64::consts::PI
             && om1.is_finite()
             && obs_left.demand_nm.is_finite()
             && obs_left.fz_n.is_finite()
-            && obs_left.xcom_m.is_finite())
-        {
+            && obs_left.xcom_m.is_finite();
+        if !sane {
             return Err(SimulationError::NonFinite {
                 time_s: t1,
                 theta_rad: th1,
