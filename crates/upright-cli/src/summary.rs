@@ -80,14 +80,7 @@ impl Summary {
     /// Builds the summary of a run.
     pub fn new(loaded: &LoadedScenario, r: &SimulationResult) -> Summary {
         let s = &loaded.scenario;
-        let (foot_off_s, direction, criterion) = match r.outcome {
-            Outcome::Balanced => (None, None, None),
-            Outcome::LostBalance {
-                time_s,
-                criterion,
-                direction,
-            } => (Some(time_s), Some(direction.name()), Some(criterion.name())),
-        };
+        let (foot_off_s, criterion, direction) = r.outcome.parts();
         Summary {
             scenario: loaded.name.clone(),
             outcome: if foot_off_s.is_some() {

@@ -22,6 +22,19 @@ pub enum Outcome {
 }
 
 impl Outcome {
+    /// (foot-off time, criterion name, direction name), each `None` when balanced:
+    /// the form summaries and tables print.
+    pub fn parts(&self) -> (Option<f64>, Option<&'static str>, Option<&'static str>) {
+        match *self {
+            Outcome::Balanced => (None, None, None),
+            Outcome::LostBalance {
+                time_s,
+                criterion,
+                direction,
+            } => (Some(time_s), Some(criterion.name()), Some(direction.name())),
+        }
+    }
+
     /// Foot-off time \[s\], if balance was lost.
     pub fn foot_off_s(&self) -> Option<f64> {
         match self {

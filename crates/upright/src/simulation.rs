@@ -227,32 +227,17 @@ impl<'a> Model<'a> {
 
     /// Share of each limit a criterion has used at the peaks (1 = at the limit).
     fn usage(&self, criterion: Criterion, p: &Peaks) -> (f64, f64) {
-        let (hi, lo, fwd, bwd) = match criterion {
+        let (range, fwd, bwd) = match criterion {
             Criterion::Angle => (
-                p.theta_rad.max.value,
-                p.theta_rad.min.value,
+                &p.theta_rad,
                 self.forward_limit_rad,
                 self.backward_limit_rad,
             ),
-            Criterion::Cop => (
-                p.cop_m.max.value,
-                p.cop_m.min.value,
-                self.toe_m,
-                self.heel_m,
-            ),
-            Criterion::Xcom => (
-                p.xcom_m.max.value,
-                p.xcom_m.min.value,
-                self.toe_m,
-                self.heel_m,
-            ),
-            Criterion::Torque => (
-                p.torque_demand_nm.max.value,
-                p.torque_demand_nm.min.value,
-                self.max_torque,
-                self.max_torque,
-            ),
+            Criterion::Cop => (&p.cop_m, self.toe_m, self.heel_m),
+            Criterion::Xcom => (&p.xcom_m, self.toe_m, self.heel_m),
+            Criterion::Torque => (&p.torque_demand_nm, self.max_torque, self.max_torque),
         };
+        let (hi, lo) = (range.max.value, range.min.value);
         ((hi / fwd).max(0.0), (-lo / bwd).max(0.0))
     }
 

@@ -9,9 +9,7 @@ use serde::Serialize;
 use upright::report2021::TABLE_5_1;
 use upright::scenario_file::load_str;
 use upright::scenario_presets::ScenarioPreset;
-use upright::{
-    simulate, Criteria, Criterion, Outcome, RunOptions, Scenario, SimulationResult, StopRule,
-};
+use upright::{simulate, Criteria, Criterion, RunOptions, Scenario, SimulationResult, StopRule};
 
 /// One model's answer for a case.
 #[derive(Debug, Serialize)]
@@ -24,14 +22,7 @@ struct Prediction {
 
 impl Prediction {
     fn of(r: &SimulationResult) -> Prediction {
-        let (foot_off_s, criterion, direction) = match r.outcome {
-            Outcome::Balanced => (None, None, None),
-            Outcome::LostBalance {
-                time_s,
-                criterion,
-                direction,
-            } => (Some(time_s), Some(criterion.name()), Some(direction.name())),
-        };
+        let (foot_off_s, criterion, direction) = r.outcome.parts();
         Prediction {
             foot_off_s,
             criterion,
