@@ -23,6 +23,28 @@ fn steady_lean_matches_the_closed_form() {
     assert!(exact > 0.0);
 }
 
+/// At a steady lean the floor carries the weight (F_z = M·g) and the centre of
+/// pressure sits where gravity and the floor's inertial load balance about the ankle:
+/// p = τ/(M·g) = L·(sin θ − (a_b/g)·cos θ) (eqs. M6, M9). Catches a wrong ground
+/// reaction or CoP lever, which the cop criterion depends on.
+#[test]
+fn steady_centre_of_pressure_matches_the_closed_form() {
+    let (s, _, exact) = reference::steady_lean();
+    let tr = run(&s).trajectory.unwrap();
+    let cop = *tr.cop_m.last().unwrap();
+    let l = s.passenger.com_height_m;
+    let a_b = -0.2; // the reference case's floor acceleration
+    let expected = l * (exact.sin() - a_b / upright::units::GRAVITY_MPS2 * exact.cos());
+    assert!((cop - expected).abs() < 1e-9, "CoP {cop} vs {expected}");
+    // And the extrapolated CoM at rest includes the floor's support shift −a_b/ω₀².
+    let xcom = *tr.xcom_m.last().unwrap();
+    let x_expected = l * exact.sin() - a_b * l / upright::units::GRAVITY_MPS2;
+    assert!(
+        (xcom - x_expected).abs() < 1e-9,
+        "XCoM {xcom} vs {x_expected}"
+    );
+}
+
 /// Small free oscillation with K > M·g·L has the period 2π/√((K − M·g·L)/I).
 /// Catches a wrong inertia (the report's 13·M·L² would give a period √12 longer).
 #[test]
