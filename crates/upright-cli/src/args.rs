@@ -29,6 +29,112 @@ pub enum Command {
     ///
     /// Example: upright check scenarios/default.toml
     Check(CheckArgs),
+    /// Run a full grid over scenario keys; one CSV row per case.
+    ///
+    /// Example: upright sweep scenarios/default.toml --vary profile.peak_mps2=-1:-3:21 --vary controller.delay_s=0.08,0.1,0.15 --output sweep.csv --plot figs
+    Sweep(SweepArgs),
+    /// Monte-Carlo passengers from the scenario's [population] (or the documented
+    /// defaults): per-case rows and the share who lose balance, by group.
+    ///
+    /// Example: upright population scenarios/default.toml --n 100000 --seed 1 --output people.csv
+    Population(PopulationArgs),
+    /// The safe operating envelope: for each jerk, the largest peak braking and
+    /// acceleration (facing forward and backward) that keeps balance.
+    ///
+    /// Example: upright envelope scenarios/default.toml --jerk 1:12:12 --population 0.95 --group female-60+ --plot figs
+    Envelope(EnvelopeArgs),
+}
+
+/// Options shared by the sweep commands: threads, output, figures.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Write the rows as CSV to this file (written to a temporary file, renamed
+    /// when done); stdout when absent. Example: --output sweep.csv
+    #[arg(long, value_name = "FILE.csv")]
+    pub output: Option<PathBuf>,
+    /// Write the figures (SVG and PNG) into this directory. Example: --plot figs
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
+    /// Worker threads; default: all cores. Results do not depend on it. Example: --threads 2
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    /// Override a scenario key of the base scenario; repeatable. Example: --set passenger.facing=backward
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Arguments of `upright sweep`.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    /// Base scenario file (TOML); the built-in default when absent.
+    pub scenario: Option<PathBuf>,
+    /// A varied key: KEY=START:END:COUNT (COUNT values, both ends included) or
+    /// KEY=v1,v2,v3; repeatable, the grid is every combination. Keys are the dotted
+    /// scenario keys of --set. Example: --vary profile.peak_mps2=-1:-3:21
+    #[arg(long, value_name = "KEY=VALUES")]
+    pub vary: Vec<String>,
+    /// Run a grid of more than 1,000,000 cases.
+    #[arg(long)]
+    pub yes: bool,
+    /// Benchmark mode: run the cases of a Python-peer case file (bench/peers/README.md)
+    /// instead of a grid, and write the peers' result format. Example: --cases /tmp/cases.csv
+    #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["vary", "scenario"])]
+    pub cases: Option<PathBuf>,
+    /// With --cases: use this integration step instead of the file's time_step_s. Example: --time-step 0.005
+    #[arg(long, value_name = "S", requires = "cases")]
+    pub time_step: Option<f64>,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// Arguments of `upright population`.
+#[derive(Debug, clap::Args)]
+pub struct PopulationArgs {
+    /// Base scenario file (TOML), with an optional [population] table; the built-in
+    /// default scenario and population when absent.
+    pub scenario: Option<PathBuf>,
+    /// Number of passengers. Example: --n 100000
+    #[arg(long, default_value_t = 10_000)]
+    pub n: u64,
+    /// Random seed; passenger i is drawn from its own stream (seed, i). Example: --seed 7
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Draw only from these groups (repeatable), e.g. --group female-60+ --group male-60+
+    #[arg(long, value_name = "NAME")]
+    pub group: Vec<String>,
+    /// Also write the summary (share who lose balance per group, quantiles) as CSV. Example: --summary summary.csv
+    #[arg(long, value_name = "FILE.csv")]
+    pub summary: Option<PathBuf>,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// Arguments of `upright envelope`.
+#[derive(Debug, clap::Args)]
+pub struct EnvelopeArgs {
+    /// Base scenario file (TOML); its profile must be a trapezoid (or a preset).
+    pub scenario: Option<PathBuf>,
+    /// Jerks to evaluate, START:END:COUNT in m/s³. Example: --jerk 1:12:12
+    #[arg(long, value_name = "START:END:COUNT")]
+    pub jerk: String,
+    /// Keep this share of a population balanced (0 < SHARE ≤ 1) instead of the
+    /// scenario's one passenger. Example: --population 0.95
+    #[arg(long, value_name = "SHARE")]
+    pub population: Option<f64>,
+    /// With --population: passengers in the fixed sample. Example: --n 500
+    #[arg(long, default_value_t = 500, requires = "population")]
+    pub n: u64,
+    /// With --population: random seed of the sample. Example: --seed 7
+    #[arg(long, default_value_t = 1, requires = "population")]
+    pub seed: u64,
+    /// With --population: draw only from these groups (repeatable). Example: --group female-60+
+    #[arg(long, value_name = "NAME", requires = "population")]
+    pub group: Vec<String>,
+    /// Largest peak acceleration searched, in m/s². Example: --max-peak 8
+    #[arg(long, default_value_t = 6.0, value_name = "M/S²")]
+    pub max_peak: f64,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 /// Arguments of `upright simulate`.

@@ -6,6 +6,7 @@ pub mod atomic;
 pub mod commands;
 pub mod error;
 pub mod plot;
+pub mod plot_sweep;
 pub mod summary;
 pub mod trajectory_csv;
 
@@ -19,5 +20,8 @@ pub fn run(cli: &Cli) -> CliResult {
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Presets => commands::presets::run(),
         Command::Check(a) => commands::check::run(a),
+        Command::Sweep(a) => commands::sweep::run(a),
+        Command::Population(a) => commands::population::run(a),
+        Command::Envelope(a) => commands::envelope::run(a),
     }
 }

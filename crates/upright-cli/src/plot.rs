@@ -66,12 +66,12 @@ pub fn write_figures(dir: &Path, stem: &str, input: &FigureInput) -> Result<Vec<
 // Files, backends, fonts, errors
 
 /// Image size \[px\], PNG and SVG alike.
-const SIZE: (u32, u32) = (900, 600);
+pub(crate) const SIZE: (u32, u32) = (900, 600);
 /// The one font family used; registered from the bundled file.
 const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
-fn ensure_font() -> Result<()> {
+pub(crate) fn ensure_font() -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok());
     if ok {
@@ -82,7 +82,8 @@ fn ensure_font() -> Result<()> {
 }
 
 /// Turns plotters' errors into anyhow errors saying what was being drawn.
-trait PlotResult<T> {
+pub(crate) trait PlotResult<T> {
+    /// Maps the error, naming what was drawn.
     fn plot(self, what: &str) -> Result<T>;
 }
 
@@ -369,27 +370,27 @@ fn interpolate(t: &[f64], y: &[f64], at: f64) -> Option<f64> {
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-const BLUE_: RGBColor = RGBColor(31, 119, 180);
-const ORANGE_: RGBColor = RGBColor(230, 120, 10);
-const GREEN_: RGBColor = RGBColor(44, 160, 44);
-const PREDICTED: RGBColor = RGBColor(214, 39, 40);
+pub(crate) const BLUE_: RGBColor = RGBColor(31, 119, 180);
+pub(crate) const ORANGE_: RGBColor = RGBColor(230, 120, 10);
+pub(crate) const GREEN_: RGBColor = RGBColor(44, 160, 44);
+pub(crate) const PREDICTED: RGBColor = RGBColor(214, 39, 40);
 const MEASURED: RGBColor = RGBColor(148, 60, 189);
-const LIMIT: RGBColor = RGBColor(90, 90, 90);
-const TEXT: RGBColor = RGBColor(30, 30, 30);
-const GRID: RGBColor = RGBColor(215, 215, 215);
-const GRID_LIGHT: RGBColor = RGBColor(238, 238, 238);
+pub(crate) const LIMIT: RGBColor = RGBColor(90, 90, 90);
+pub(crate) const TEXT: RGBColor = RGBColor(30, 30, 30);
+pub(crate) const GRID: RGBColor = RGBColor(215, 215, 215);
+pub(crate) const GRID_LIGHT: RGBColor = RGBColor(238, 238, 238);
 
 const HEADER_PX: u32 = 64;
-const MARGIN_PX: u32 = 12;
-const MARGIN_RIGHT_PX: u32 = 30;
-const Y_LABEL_AREA_PX: u32 = 78;
-const X_LABEL_AREA_PX: u32 = 50;
+pub(crate) const MARGIN_PX: u32 = 12;
+pub(crate) const MARGIN_RIGHT_PX: u32 = 30;
+pub(crate) const Y_LABEL_AREA_PX: u32 = 78;
+pub(crate) const X_LABEL_AREA_PX: u32 = 50;
 /// Height of one row of marker text \[px\].
 const MARKER_ROW_PX: u32 = 19;
 const LEGEND_MARGIN_PX: u32 = 8;
 const LEGEND_SYMBOL_PX: u32 = 32;
 
-fn text_style(size: u32, color: RGBColor) -> TextStyle<'static> {
+pub(crate) fn text_style(size: u32, color: RGBColor) -> TextStyle<'static> {
     TextStyle {
         font: (FONT, size).into_font(),
         color: color.to_backend_color(),
@@ -403,7 +404,7 @@ fn anchored(style: TextStyle<'static>, h: HPos, v: VPos) -> TextStyle<'static> {
 
 /// Fills the background, writes the title and the label on top, and returns the
 /// area below them. Long lines are set in a smaller size until they fit.
-fn header<DB: DrawingBackend>(
+pub(crate) fn header<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     subtitle: &str,
@@ -456,7 +457,7 @@ fn plot_px<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, x_label_area: u32)
 
 /// Decimals for tick labels on an axis spanning `range` (one more than the ~10
 /// ticks need, trailing zeros are trimmed).
-fn tick_decimals(range: (f64, f64)) -> usize {
+pub(crate) fn tick_decimals(range: (f64, f64)) -> usize {
     let step = (range.1 - range.0).abs() / 10.0;
     if step > 0.0 && step.is_finite() {
         (1.0 - step.log10()).ceil().clamp(0.0, 9.0) as usize
@@ -466,7 +467,7 @@ fn tick_decimals(range: (f64, f64)) -> usize {
 }
 
 /// A tick label: trailing zeros trimmed, a real minus sign.
-fn tick_label(v: f64, decimals: usize) -> String {
+pub(crate) fn tick_label(v: f64, decimals: usize) -> String {
     let s = format!("{v:.decimals$}");
     let s = if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.')

@@ -5,12 +5,14 @@
 //! - `files`: every example scenario runs; CSV profiles; `check`.
 //! - `errors`: exit statuses and messages for bad input; no partial output.
 //! - `reproduce`: the report's table and `presets`.
+//! - `sweeps`: `sweep`, `population`, `envelope`: output shapes, exit statuses.
 
 mod bad_input;
 mod errors;
 mod files;
 mod reproduce;
 mod simulate;
+mod sweeps;
 
 use assert_cmd::Command;
 

@@ -154,7 +154,7 @@ impl Axis {
                 ),
             ));
         }
-        let looks_like_range = raw.matches(':').count() == 2
+        let looks_like_range = raw.contains(':')
             && !raw.starts_with('"')
             && !raw.starts_with('[')
             && !raw.contains(',');
@@ -594,16 +594,34 @@ pub fn run_chunked<T: Send>(
     n: u64,
     chunk: u64,
     eval: impl Fn(&mut Workspace, u64) -> T + Sync + Send,
+    sink: impl FnMut(u64, Vec<T>) -> bool,
+) -> u64 {
+    run_chunked_in(None, n, chunk, eval, sink)
+}
+
+/// [`run_chunked`] with each chunk evaluated on `pool` (the current pool when
+/// `None`), while `sink` runs on the calling thread (it need not be `Send`).
+pub fn run_chunked_in<T: Send>(
+    pool: Option<&rayon::ThreadPool>,
+    n: u64,
+    chunk: u64,
+    eval: impl Fn(&mut Workspace, u64) -> T + Sync + Send,
     mut sink: impl FnMut(u64, Vec<T>) -> bool,
 ) -> u64 {
     let chunk = chunk.max(1);
     let mut start = 0u64;
     while start < n {
         let end = (start + chunk).min(n);
-        let out: Vec<T> = (start..end)
-            .into_par_iter()
-            .map_init(Workspace::default, |ws, i| eval(ws, i))
-            .collect();
+        let work = || -> Vec<T> {
+            (start..end)
+                .into_par_iter()
+                .map_init(Workspace::default, |ws, i| eval(ws, i))
+                .collect()
+        };
+        let out = match pool {
+            Some(p) => p.install(work),
+            None => work(),
+        };
         let go_on = sink(start, out);
         start = end;
         if !go_on {

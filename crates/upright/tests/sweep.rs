@@ -278,3 +278,187 @@ fn peer_case_file_is_read_in_column_order() {
     );
     assert!((c.criteria.forward_limit_rad - 10f64.to_radians()).abs() < 1e-15);
 }
+
+mod population {
+    use super::*;
+    use upright::envelope::{bisect, EnvelopeSpec, Motion, Subjects, PEAK_TOLERANCE_MPS2};
+    use upright::population::{case_rng, wilson, Population, Summary, Z_95};
+    use upright::sweep::run_case;
+    use upright::{Facing, Workspace};
+
+    #[test]
+    fn a_passenger_depends_only_on_seed_and_index() {
+        let p = Population::default();
+        let a = p.draw(7, 12345);
+        // Drawing others first, or in another order, changes nothing.
+        for i in (0..100).rev() {
+            p.draw(7, i);
+        }
+        assert_eq!(p.draw(7, 12345), a);
+        assert_ne!(p.draw(7, 12346), a);
+        assert_ne!(p.draw(8, 12345), a);
+    }
+
+    #[test]
+    fn case_streams_are_independent() {
+        use rand::RngExt;
+        // Neighbouring streams share no words, and their uniforms are uncorrelated.
+        let n = 4000;
+        let draw = |i: u64| -> Vec<f64> {
+            let mut r = case_rng(1, i);
+            (0..n).map(|_| r.random::<f64>()).collect()
+        };
+        let (a, b) = (draw(0), draw(1));
+        assert!(a.iter().zip(&b).all(|(x, y)| x != y));
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (ma, mb) = (mean(&a), mean(&b));
+        let cov: f64 = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - ma) * (y - mb))
+            .sum::<f64>()
+            / n as f64;
+        let corr = cov / (1.0 / 12.0);
+        assert!(corr.abs() < 4.0 / (n as f64).sqrt(), "correlation {corr}");
+        assert!((ma - 0.5).abs() < 0.02);
+        // The first words of 1000 streams are all different.
+        let mut firsts: Vec<u64> = (0..1000)
+            .map(|i| {
+                use rand::Rng;
+                case_rng(3, i).next_u64()
+            })
+            .collect();
+        firsts.sort();
+        firsts.dedup();
+        assert_eq!(firsts.len(), 1000);
+    }
+
+    #[test]
+    fn defaults_have_the_documented_medians() {
+        let p = Population::default();
+        let mut men: Vec<f64> = (0..4000)
+            .map(|i| p.draw(1, i))
+            .filter(|x| p.groups[x.group].name == "male-20-49")
+            .map(|x| x.stature_m)
+            .collect();
+        men.sort_by(f64::total_cmp);
+        let median = men[men.len() / 2];
+        assert!((median - 1.753).abs() < 0.01, "{median}");
+        let backward = (0..4000)
+            .filter(|&i| p.draw(1, i).facing == Facing::Backward)
+            .count();
+        assert!((1800..2200).contains(&backward), "{backward}");
+    }
+
+    #[test]
+    fn population_table_is_read_and_checked() {
+        let text = r#"
+[population]
+facing_backward_share = 0
+delay_s = { dist = "uniform", min = 0.1, max = 0.2 }
+[population.groups."female-60+"]
+share = 1
+"#;
+        let loaded = load_str(text, None, &[]).unwrap();
+        let p = Population::from_scenario_table(&loaded.table).unwrap();
+        assert_eq!(p.groups.len(), 1);
+        assert_eq!(p.groups[0].name, "female-60+");
+        for i in 0..200 {
+            let x = p.draw(2, i);
+            assert_eq!(x.facing, Facing::Forward);
+            assert!((0.1..=0.2).contains(&x.delay_s));
+        }
+        let bad = load_str("[population]\ndelay = 0.1\n", None, &[]).unwrap();
+        let e = Population::from_scenario_table(&bad.table)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("did you mean `delay_s`"), "{e}");
+        let bad = load_str(
+            "[population]\ndelay_s = { dist = \"normall\", mean = 1, sd = 1 }\n",
+            None,
+            &[],
+        )
+        .unwrap();
+        let e = Population::from_scenario_table(&bad.table)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("did you mean \"normal\""), "{e}");
+        let mut p = Population::default();
+        let e = p.select(&["female-60".into()]).unwrap_err().to_string();
+        assert!(e.contains("female-60+"), "{e}");
+    }
+
+    #[test]
+    fn wilson_interval_and_summary() {
+        let (lo, hi) = wilson(50, 100, Z_95);
+        assert!(
+            (lo - 0.4038).abs() < 1e-3 && (hi - 0.5962).abs() < 1e-3,
+            "{lo} {hi}"
+        );
+        let (lo, hi) = wilson(0, 10, Z_95);
+        assert_eq!(lo, 0.0);
+        assert!((hi - 0.2775).abs() < 1e-3);
+        let mut s = Summary::new(vec!["a".into(), "b".into()]);
+        for i in 0..100 {
+            s.add(0, Some(Some(1.0 + i as f64 * 0.01)));
+        }
+        s.add(1, Some(None));
+        let lines = s.lines();
+        assert_eq!(lines.len(), 3);
+        assert_eq!(lines[0].lost, 100);
+        let q50 = lines[0].foot_off_quantiles_s[2].unwrap();
+        assert!((q50 - 1.49).abs() < 2e-4, "{q50}");
+        assert_eq!(lines[2].n, 101);
+    }
+
+    fn spec() -> EnvelopeSpec {
+        let mut table = base().table;
+        upright::sweep::expand_profile_preset(&mut table);
+        EnvelopeSpec {
+            base: upright::scenario_file::resolve_table(&table, None)
+                .unwrap()
+                .scenario,
+            rederive_duration: true,
+            jerks: vec![2.0],
+            max_peak_mps2: 6.0,
+        }
+    }
+
+    /// The bisection's answer holds when simulated directly, and 0.01 m/s² more fails.
+    #[test]
+    fn bisection_is_accurate_to_a_hundredth() {
+        let spec = spec();
+        let mut ws = Workspace::default();
+        for (motion, facing) in [
+            (Motion::Braking, Facing::Forward),
+            (Motion::Acceleration, Facing::Backward),
+            (Motion::Braking, Facing::Backward),
+        ] {
+            let p = bisect(&spec, &Subjects::One, 2.0, motion, facing);
+            let hi = p.unsafe_peak_mps2.expect("fails below 6 m/s²");
+            assert!(hi - p.max_peak_mps2 <= PEAK_TOLERANCE_MPS2);
+            let sign = if motion == Motion::Braking { -1.0 } else { 1.0 };
+            let mut at = |peak: f64| {
+                let s =
+                    upright::envelope::pulse_scenario(&spec, &spec.base, 2.0, sign * peak, facing);
+                run_case(&mut ws, &s).unwrap().foot_off_s()
+            };
+            assert_eq!(at(p.max_peak_mps2), None, "{p:?}");
+            assert!(at(p.max_peak_mps2 + PEAK_TOLERANCE_MPS2).is_some(), "{p:?}");
+            assert!(p.max_peak_mps2 > 0.1);
+        }
+    }
+
+    #[test]
+    fn population_envelope_keeps_the_share() {
+        let spec = spec();
+        let subjects = Subjects::sample(&Population::default(), 1, 40, 0.9);
+        let p = bisect(&spec, &subjects, 2.0, Motion::Braking, Facing::Forward);
+        assert!(p.share_balanced >= 0.9, "{p:?}");
+        let one = bisect(&spec, &Subjects::One, 2.0, Motion::Braking, Facing::Forward);
+        assert!(p.max_peak_mps2 > 0.0 && one.max_peak_mps2 > 0.0);
+        // Same answer on one thread and two.
+        let q = pool(1).install(|| bisect(&spec, &subjects, 2.0, Motion::Braking, Facing::Forward));
+        assert_eq!(p, q);
+    }
+}

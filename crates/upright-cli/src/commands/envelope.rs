@@ -1,0 +1,111 @@
+//! `upright envelope`: for each jerk, the largest peak braking and acceleration,
+//! facing forward and backward, that keeps the passenger (or a share of a fixed
+//! population sample) balanced, by bisection to 0.01 m/s² (upright::envelope).
+
+use crate::args::EnvelopeArgs;
+use crate::atomic::write_atomic;
+use crate::commands::population::load_population;
+use crate::commands::sweep::{load_base, num, pool};
+use crate::error::{CliError, CliResult};
+use crate::plot_sweep;
+use anyhow::Context;
+use std::time::Instant;
+use upright::envelope::{check, envelope, EnvelopePoint, EnvelopeSpec, Subjects};
+use upright::scenario_file::resolve_table;
+use upright::sweep::{expand_profile_preset, grid_value, parse_range};
+
+/// The envelope as CSV.
+pub fn envelope_csv(points: &[EnvelopePoint]) -> String {
+    let mut out = String::from(
+        "jerk_mps3,motion,facing,max_peak_mps2,unsafe_peak_mps2,share_balanced,simulations\n",
+    );
+    for p in points {
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            num(p.jerk_mps3),
+            p.motion.name(),
+            p.facing.name(),
+            num(p.max_peak_mps2),
+            p.unsafe_peak_mps2.map(num).unwrap_or_default(),
+            num(p.share_balanced),
+            p.simulations
+        ));
+    }
+    out
+}
+
+/// Runs the command.
+pub fn run(args: &EnvelopeArgs) -> CliResult {
+    let (start, end, count) = parse_range(&args.jerk).map_err(|m| {
+        CliError::Input(format!(
+            "--jerk {}: {m}\n  fix: write --jerk START:END:COUNT in m/s³, e.g. --jerk 1:12:12",
+            args.jerk
+        ))
+    })?;
+    let jerks: Vec<f64> = (0..count)
+        .map(|i| grid_value(start, end, count, i))
+        .collect();
+    let pool = pool(args.run.threads)?;
+    let loaded = load_base(args.scenario.as_deref(), &args.run)?;
+    let mut table = loaded.table.clone();
+    expand_profile_preset(&mut table);
+    let base = resolve_table(&table, args.scenario.as_deref())?.scenario;
+    let spec = EnvelopeSpec {
+        base,
+        rederive_duration: !table.contains_key("duration_s"),
+        jerks,
+        max_peak_mps2: args.max_peak,
+    };
+    check(&spec).map_err(CliError::Input)?;
+    let (subjects, who) = match args.population {
+        None => (
+            Subjects::One,
+            format!("one passenger ({})", loaded.passenger_label),
+        ),
+        Some(share) => {
+            if !(share > 0.0 && share <= 1.0) {
+                return Err(CliError::Input(format!(
+                    "--population {share}: not a share\n  fix: give the share that must keep balance, 0 < SHARE ≤ 1, e.g. --population 0.95"
+                )));
+            }
+            if args.n == 0 {
+                return Err(CliError::Input(
+                    "--n 0: an empty sample\n  fix: give --n 1 or more".into(),
+                ));
+            }
+            let population = load_population(&loaded, &args.group)?;
+            let groups = population.group_names().join(", ");
+            (
+                Subjects::sample(&population, args.seed, args.n, share),
+                format!(
+                    "{:.0}% of {} passengers ({groups}; seed {})",
+                    100.0 * share,
+                    args.n,
+                    args.seed
+                ),
+            )
+        }
+    };
+    let started = Instant::now();
+    let points = pool.install(|| envelope(&spec, &subjects));
+    let sims: u64 = points.iter().map(|p| p.simulations).sum();
+    eprintln!(
+        "envelope: {} points, {sims} simulations in {:.2} s on {} threads",
+        points.len(),
+        started.elapsed().as_secs_f64(),
+        pool.current_num_threads()
+    );
+    let csv = envelope_csv(&points);
+    match &args.run.output {
+        Some(path) => write_atomic(path, csv.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?,
+        None => print!("{csv}"),
+    }
+    if let Some(dir) = &args.run.plot {
+        let subtitle = format!("largest peak that keeps {who} balanced (bisection to 0.01 m/s²)");
+        let written = plot_sweep::write_envelope(dir, &loaded.name, &subtitle, &points)
+            .with_context(|| format!("writing figures to {}", dir.display()))?;
+        eprintln!("wrote {} figures to {}", written.len(), dir.display());
+    }
+    Ok(())
+}

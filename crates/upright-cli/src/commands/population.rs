@@ -1,0 +1,146 @@
+//! `upright population`: Monte-Carlo passengers, one row each, and a summary of
+//! who loses balance by group (share with a 95 % Wilson interval, foot-off
+//! quantiles). Rows stream like `upright sweep`'s (see commands/sweep.rs).
+
+use crate::args::PopulationArgs;
+use crate::atomic::write_atomic;
+use crate::commands::sweep::{
+    exit_if_interrupted, field, load_base, num, outcome_fields, pool, stream_rows, Tally,
+    OUTCOME_COLUMNS,
+};
+use crate::error::{CliError, CliResult};
+use anyhow::Context;
+use upright::population::{GroupSummary, Population, Summary, QUANTILES};
+use upright::sweep::run_case;
+
+/// The summary as CSV.
+pub fn summary_csv(lines: &[GroupSummary]) -> String {
+    let mut out = String::from("group,n,lost,invalid,share_lost,ci95_low,ci95_high");
+    for q in QUANTILES {
+        out.push_str(&format!(",foot_off_q{:02}_s", (q * 100.0).round() as u32));
+    }
+    out.push('\n');
+    for l in lines {
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{}",
+            field(&l.group),
+            l.n,
+            l.lost,
+            l.invalid,
+            num(l.share_lost),
+            num(l.ci_95.0),
+            num(l.ci_95.1)
+        ));
+        for q in l.foot_off_quantiles_s {
+            out.push(',');
+            out.push_str(&q.map(num).unwrap_or_default());
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The summary for people.
+pub fn summary_text(lines: &[GroupSummary]) -> String {
+    let mut out = format!(
+        "{:<14} {:>9} {:>9} {:>22} {:>26}\n",
+        "group", "n", "lost", "share lost (95% CI)", "foot-off q05/q50/q95 [s]"
+    );
+    for l in lines {
+        let q = |i: usize| l.foot_off_quantiles_s[i].map_or("-".to_string(), |t| format!("{t:.3}"));
+        out.push_str(&format!(
+            "{:<14} {:>9} {:>9} {:>6.1}% ({:>5.1}–{:>5.1}%) {:>26}\n",
+            l.group,
+            l.n,
+            l.lost,
+            100.0 * l.share_lost,
+            100.0 * l.ci_95.0,
+            100.0 * l.ci_95.1,
+            format!("{}/{}/{}", q(0), q(2), q(4)),
+        ));
+    }
+    out
+}
+
+/// Loads the population of the scenario (its [population] table or the defaults),
+/// restricted to `--group`.
+pub(crate) fn load_population(
+    loaded: &upright::scenario_file::LoadedScenario,
+    groups: &[String],
+) -> CliResult<Population> {
+    let mut p = Population::from_scenario_table(&loaded.table)?;
+    p.select(groups)?;
+    Ok(p)
+}
+
+/// Runs the command.
+pub fn run(args: &PopulationArgs) -> CliResult {
+    if args.n == 0 {
+        return Err(CliError::Input(
+            "--n 0: no passengers to draw\n  fix: give --n 1 or more, e.g. --n 10000".into(),
+        ));
+    }
+    let pool = pool(args.run.threads)?;
+    let loaded = load_base(args.scenario.as_deref(), &args.run)?;
+    let population = load_population(&loaded, &args.group)?;
+    let base = &loaded.scenario;
+    let names = population.group_names();
+    let header = format!(
+        "case,group,facing,stature_m,mass_kg,max_torque_nm,delay_s,gain_nm_per_rad,damping_nms_per_rad,toe_m,heel_m,{OUTCOME_COLUMNS}\n"
+    );
+    let mut summary = Summary::new(names.clone());
+    let mut tally = Tally::default();
+    let seed = args.seed;
+    let streamed = stream_rows(
+        &pool,
+        args.n,
+        args.run.output.as_deref(),
+        &header,
+        "population",
+        |ws, i| {
+            let person = population.draw(seed, i);
+            let s = person.scenario(base);
+            let r = run_case(ws, &s);
+            let (gain, damping) = match &s.controller {
+                upright::Controller::DelayedPd(pd) => (pd.gain_nm_per_rad, pd.damping_nms_per_rad),
+                _ => (f64::NAN, f64::NAN),
+            };
+            let line = format!(
+                "{i},{},{},{},{},{},{},{},{},{},{},{}\n",
+                field(&names[person.group]),
+                person.facing.name(),
+                num(person.stature_m),
+                num(person.mass_kg),
+                num(person.max_torque_nm),
+                num(person.delay_s),
+                num(gain),
+                num(damping),
+                num(s.ankle.toe_m),
+                num(s.ankle.heel_m),
+                outcome_fields(&r),
+            );
+            (line, (person.group, r))
+        },
+        |i, (group, r)| {
+            tally.add(i, &r);
+            summary.add(group, r.as_ref().ok().map(|c| c.foot_off_s()));
+        },
+    )?;
+    tally.report("population", &streamed, pool.current_num_threads());
+    let lines = summary.lines();
+    let text = summary_text(&lines);
+    if args.run.output.is_some() {
+        print!("{text}");
+    } else {
+        eprint!("{text}");
+    }
+    if let Some(path) = &args.summary {
+        write_atomic(path, summary_csv(&lines).as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    exit_if_interrupted(&streamed, args.n, args.run.output.as_deref());
+    if args.run.plot.is_some() {
+        eprintln!("note: `population` draws no figures; use `upright sweep --plot` or `upright envelope --plot`");
+    }
+    Ok(())
+}

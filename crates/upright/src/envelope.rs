@@ -1,0 +1,251 @@
+//! The safe operating envelope: for each jerk, the largest peak acceleration of a
+//! trapezoid pulse that keeps a passenger — or a given share of a population —
+//! balanced, for braking and acceleration, facing forward and backward.
+//!
+//! Method: bisection on the peak magnitude in \[0, `max_peak_mps2`\] until the
+//! bracket is narrower than [`PEAK_TOLERANCE_MPS2`] (0.01 m/s²); the answer is the
+//! bracket's lower end, a peak at which the criterion was *seen* to hold. The pulse
+//! keeps the base scenario's onset and hold; the run length is re-derived for each
+//! peak when the scenario does not fix `duration_s`. A population is a fixed sample
+//! (passengers 0..n of the seed, the same passengers at every peak: common random
+//! numbers), with every passenger's facing forced to the curve's. Bisection assumes
+//! that whoever keeps balance at a peak also keeps it at every smaller peak of the
+//! same jerk (true of every case we checked, not proven); where that fails the
+//! answer is still a peak that holds, but not necessarily the largest.
+
+use crate::passenger::Facing;
+use crate::population::{Person, Population};
+use crate::profile::{Profile, Trapezoid};
+use crate::scenario::{default_duration_s, Scenario};
+use crate::simulation::Workspace;
+use crate::sweep::run_case;
+use rayon::prelude::*;
+
+/// Bisection stops when the bracket is narrower than this \[m/s²\].
+pub const PEAK_TOLERANCE_MPS2: f64 = 0.01;
+
+/// Braking (negative acceleration) or pulling away (positive).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Motion {
+    /// a < 0.
+    Braking,
+    /// a > 0.
+    Acceleration,
+}
+
+impl Motion {
+    /// Name used in output.
+    pub fn name(self) -> &'static str {
+        match self {
+            Motion::Braking => "braking",
+            Motion::Acceleration => "acceleration",
+        }
+    }
+
+    fn sign(self) -> f64 {
+        match self {
+            Motion::Braking => -1.0,
+            Motion::Acceleration => 1.0,
+        }
+    }
+}
+
+/// One point of an envelope curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnvelopePoint {
+    /// Jerk \[m/s³\].
+    pub jerk_mps3: f64,
+    /// Braking or acceleration.
+    pub motion: Motion,
+    /// Facing direction.
+    pub facing: Facing,
+    /// Largest peak magnitude found safe \[m/s²\] (the bracket's lower end).
+    pub max_peak_mps2: f64,
+    /// Smallest peak magnitude found unsafe \[m/s²\] (`None`: safe up to the cap).
+    pub unsafe_peak_mps2: Option<f64>,
+    /// Share of the passengers balanced at `max_peak_mps2`.
+    pub share_balanced: f64,
+    /// Simulations run for this point.
+    pub simulations: u64,
+}
+
+/// Who must keep balance.
+#[derive(Debug, Clone)]
+pub enum Subjects {
+    /// The base scenario's passenger.
+    One,
+    /// A fixed sample of a population, of which `share` must keep balance.
+    Sample {
+        /// The passengers (drawn once).
+        people: Vec<Person>,
+        /// Required share balanced, 0 < share ≤ 1.
+        share: f64,
+    },
+}
+
+impl Subjects {
+    /// Passengers 0..n of `seed` from `population`.
+    pub fn sample(population: &Population, seed: u64, n: u64, share: f64) -> Subjects {
+        Subjects::Sample {
+            people: (0..n).map(|i| population.draw(seed, i)).collect(),
+            share,
+        }
+    }
+}
+
+/// What an envelope is computed over.
+#[derive(Debug, Clone)]
+pub struct EnvelopeSpec {
+    /// The base scenario; its profile must be a trapezoid.
+    pub base: Scenario,
+    /// Re-derive the run length for each pulse (the scenario does not fix it).
+    pub rederive_duration: bool,
+    /// Jerks \[m/s³\].
+    pub jerks: Vec<f64>,
+    /// Largest peak magnitude searched \[m/s²\].
+    pub max_peak_mps2: f64,
+}
+
+/// Why an envelope cannot be computed.
+pub fn check(spec: &EnvelopeSpec) -> Result<(), String> {
+    if !matches!(spec.base.profile, Profile::Trapezoid(_)) {
+        return Err(format!(
+            "the scenario's profile is `{}`; the envelope varies a trapezoid's jerk and peak. Fix: use [profile] kind = \"trapezoid\" or a profile preset",
+            spec.base.profile.kind()
+        ));
+    }
+    if !(spec.max_peak_mps2 > PEAK_TOLERANCE_MPS2 && spec.max_peak_mps2.is_finite()) {
+        return Err(format!(
+            "--max-peak {} must be a number above {PEAK_TOLERANCE_MPS2}",
+            spec.max_peak_mps2
+        ));
+    }
+    if let Some(j) = spec.jerks.iter().find(|j| !(**j > 0.0 && j.is_finite())) {
+        return Err(format!("jerk {j} must be greater than 0"));
+    }
+    Ok(())
+}
+
+/// The scenario of one pulse, facing `facing`.
+pub fn pulse_scenario(
+    spec: &EnvelopeSpec,
+    base: &Scenario,
+    jerk: f64,
+    peak: f64,
+    facing: Facing,
+) -> Scenario {
+    let mut s = base.clone();
+    if let Profile::Trapezoid(t) = &spec.base.profile {
+        s.profile = Profile::Trapezoid(Trapezoid {
+            jerk_mps3: jerk,
+            peak_mps2: peak,
+            ..t.clone()
+        });
+    }
+    if spec.rederive_duration {
+        s.duration_s = default_duration_s(&s.profile);
+    }
+    s.passenger.facing = facing;
+    s
+}
+
+/// Whether the subjects keep balance at this pulse; returns (ok, share balanced,
+/// simulations).
+fn holds(
+    spec: &EnvelopeSpec,
+    subjects: &Subjects,
+    jerk: f64,
+    peak: f64,
+    facing: Facing,
+) -> (bool, f64, u64) {
+    let balanced =
+        |ws: &mut Workspace, s: &Scenario| run_case(ws, s).is_ok_and(|r| r.foot_off_s().is_none());
+    match subjects {
+        Subjects::One => {
+            let s = pulse_scenario(spec, &spec.base, jerk, peak, facing);
+            let ok = balanced(&mut Workspace::default(), &s);
+            (ok, if ok { 1.0 } else { 0.0 }, 1)
+        }
+        Subjects::Sample { people, share } => {
+            let kept: u64 = people
+                .par_iter()
+                .map_init(Workspace::default, |ws, p| {
+                    let s = pulse_scenario(spec, &p.scenario(&spec.base), jerk, peak, facing);
+                    u64::from(balanced(ws, &s))
+                })
+                .sum();
+            let n = people.len() as u64;
+            let f = kept as f64 / n.max(1) as f64;
+            // Integer comparison: kept ≥ ⌈share·n⌉, no rounding surprises.
+            let needed = (share * n as f64 - 1e-9).ceil().max(0.0) as u64;
+            (kept >= needed, f, n)
+        }
+    }
+}
+
+/// One envelope point by bisection.
+pub fn bisect(
+    spec: &EnvelopeSpec,
+    subjects: &Subjects,
+    jerk: f64,
+    motion: Motion,
+    facing: Facing,
+) -> EnvelopePoint {
+    let sign = motion.sign();
+    let mut sims = 0;
+    let point = |lo: f64, hi: Option<f64>, share: f64, sims: u64| EnvelopePoint {
+        jerk_mps3: jerk,
+        motion,
+        facing,
+        max_peak_mps2: lo,
+        unsafe_peak_mps2: hi,
+        share_balanced: share,
+        simulations: sims,
+    };
+    let (ok_hi, share_hi, n) = holds(spec, subjects, jerk, sign * spec.max_peak_mps2, facing);
+    sims += n;
+    if ok_hi {
+        return point(spec.max_peak_mps2, None, share_hi, sims);
+    }
+    let (mut lo, mut hi) = (0.0, spec.max_peak_mps2);
+    let mut share_lo = f64::NAN;
+    while hi - lo > PEAK_TOLERANCE_MPS2 {
+        let mid = 0.5 * (lo + hi);
+        let (ok, share, n) = holds(spec, subjects, jerk, sign * mid, facing);
+        sims += n;
+        if ok {
+            lo = mid;
+            share_lo = share;
+        } else {
+            hi = mid;
+        }
+    }
+    if share_lo.is_nan() {
+        let (_, share, n) = holds(spec, subjects, jerk, sign * lo, facing);
+        sims += n;
+        share_lo = share;
+    }
+    point(lo, Some(hi), share_lo, sims)
+}
+
+/// Every point: for each jerk, braking and acceleration, facing forward and
+/// backward (in that order), in parallel on the current rayon pool.
+pub fn envelope(spec: &EnvelopeSpec, subjects: &Subjects) -> Vec<EnvelopePoint> {
+    let combos: Vec<(f64, Motion, Facing)> = spec
+        .jerks
+        .iter()
+        .flat_map(|&j| {
+            [Motion::Braking, Motion::Acceleration]
+                .into_iter()
+                .flat_map(move |m| {
+                    [Facing::Forward, Facing::Backward]
+                        .into_iter()
+                        .map(move |f| (j, m, f))
+                })
+        })
+        .collect();
+    combos
+        .par_iter()
+        .map(|&(j, m, f)| bisect(spec, subjects, j, m, f))
+        .collect()
+}

@@ -1,0 +1,859 @@
+//! Populations: Monte-Carlo passengers drawn from distributions, and the summary
+//! of who loses balance.
+//!
+//! A population is a list of groups (sex × age, each with a share) and the
+//! distributions of each passenger's stature, mass, ankle strength, neural delay,
+//! controller gains, foot size and facing. The defaults, their sources, and which
+//! of them are our assumptions are in [`Population::default`] and docs/sweeps.md.
+//! A scenario file may change any of them in a `[population]` table:
+//!
+//! ```toml
+//! [population]
+//! facing_backward_share = 0.3
+//! delay_s = { dist = "normal", mean = 0.12, sd = 0.02, min = 0.05, max = 0.3 }
+//!
+//! [population.groups."female-60+"]      # only the groups listed are drawn
+//! share = 1.0
+//! max_torque_nm = { dist = "normal", mean = 100, sd = 15, min = 40 }
+//! ```
+//!
+//! Distributions: a plain number (fixed), or `{ dist = "normal", mean, sd }`,
+//! `{ dist = "lognormal", median, sigma }`, `{ dist = "uniform", min, max }`; normal
+//! and lognormal take optional `min` / `max` (truncation by redrawing).
+//!
+//! Passenger `i` of seed `s` is drawn from its own ChaCha12 stream (key from `s`,
+//! stream number `i`), in a fixed order (group, facing, stature, mass, strength,
+//! delay, gain, damping, foot), so a passenger does not depend on the thread count,
+//! on the other passengers, or on how many are drawn.
+
+use crate::ankle::Ankle;
+use crate::controller::{Controller, DelayedPd};
+use crate::passenger::{Facing, Passenger};
+use crate::scenario::Scenario;
+use crate::scenario_file::{did_you_mean, FileError};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha12Rng;
+use toml::{Table, Value};
+
+/// A distribution of one parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Dist {
+    /// Always this value.
+    Fixed(f64),
+    /// Normal, truncated to \[min, max\] by redrawing.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation.
+        sd: f64,
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+    /// Log-normal: exp(N(ln median, sigma²)), truncated to \[min, max\].
+    LogNormal {
+        /// Median.
+        median: f64,
+        /// Standard deviation of the logarithm.
+        sigma: f64,
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+    /// Uniform on \[min, max\].
+    Uniform {
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+}
+
+/// A draw of N(0, 1) by Box–Muller (one of the pair; two uniforms per draw).
+fn standard_normal(rng: &mut ChaCha12Rng) -> f64 {
+    // u1 in (0, 1]: ln(u1) is finite.
+    let u1 = 1.0 - rng.random::<f64>();
+    let u2: f64 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// Redraws beyond this many are replaced by clamping (only for bounds far in a tail).
+const MAX_REDRAWS: usize = 64;
+
+impl Dist {
+    fn normal(mean: f64, sd: f64, min: f64, max: f64) -> Dist {
+        Dist::Normal { mean, sd, min, max }
+    }
+
+    /// Draws one value.
+    pub fn sample(&self, rng: &mut ChaCha12Rng) -> f64 {
+        match *self {
+            Dist::Fixed(v) => v,
+            Dist::Uniform { min, max } => min + (max - min) * rng.random::<f64>(),
+            Dist::Normal { mean, sd, min, max } => {
+                truncated(rng, min, max, |r| mean + sd * standard_normal(r))
+            }
+            Dist::LogNormal {
+                median,
+                sigma,
+                min,
+                max,
+            } => truncated(rng, min, max, |r| {
+                median * (sigma * standard_normal(r)).exp()
+            }),
+        }
+    }
+
+    /// The centre: the value, mean, median or midpoint.
+    pub fn centre(&self) -> f64 {
+        match *self {
+            Dist::Fixed(v) => v,
+            Dist::Normal { mean, .. } => mean,
+            Dist::LogNormal { median, .. } => median,
+            Dist::Uniform { min, max } => 0.5 * (min + max),
+        }
+    }
+
+    /// A short description, e.g. `normal(1.753, 0.07)`.
+    pub fn describe(&self) -> String {
+        let bounds = |min: f64, max: f64| {
+            let mut s = String::new();
+            if min.is_finite() {
+                s += &format!(", ≥ {min}");
+            }
+            if max.is_finite() {
+                s += &format!(", ≤ {max}");
+            }
+            s
+        };
+        match *self {
+            Dist::Fixed(v) => format!("{v}"),
+            Dist::Normal { mean, sd, min, max } => {
+                format!("normal(mean {mean}, sd {sd}{})", bounds(min, max))
+            }
+            Dist::LogNormal {
+                median,
+                sigma,
+                min,
+                max,
+            } => format!(
+                "lognormal(median {median}, sigma {sigma}{})",
+                bounds(min, max)
+            ),
+            Dist::Uniform { min, max } => format!("uniform({min}, {max})"),
+        }
+    }
+
+    fn parse(key: &str, v: &Value) -> Result<Dist, FileError> {
+        let num = |t: &Table, k: &str| -> Result<Option<f64>, FileError> {
+            match t.get(k) {
+                None => Ok(None),
+                Some(Value::Float(f)) => Ok(Some(*f)),
+                Some(Value::Integer(i)) => Ok(Some(*i as f64)),
+                Some(_) => Err(pop_err(
+                    &format!("{key}.{k}"),
+                    "is not a number".into(),
+                    "write a plain number",
+                )),
+            }
+        };
+        let fix = "write a number, or { dist = \"normal\", mean = .., sd = .. }, { dist = \"lognormal\", median = .., sigma = .. } or { dist = \"uniform\", min = .., max = .. }";
+        let d = match v {
+            Value::Float(f) => Dist::Fixed(*f),
+            Value::Integer(i) => Dist::Fixed(*i as f64),
+            Value::Table(t) => {
+                let kind = t
+                    .get("dist")
+                    .and_then(Value::as_str)
+                    .ok_or_else(|| pop_err(key, "has no `dist = \"...\"`".into(), fix))?;
+                let allowed: &[&str] = match kind {
+                    "normal" => &["dist", "mean", "sd", "min", "max"],
+                    "lognormal" => &["dist", "median", "sigma", "min", "max"],
+                    "uniform" => &["dist", "min", "max"],
+                    other => {
+                        let hint = did_you_mean(other, ["normal", "lognormal", "uniform"])
+                            .map(|h| format!("did you mean \"{h}\"? "))
+                            .unwrap_or_default();
+                        return Err(pop_err(
+                            &format!("{key}.dist"),
+                            format!("`{other}` is not a distribution"),
+                            &format!("{hint}use normal, lognormal or uniform"),
+                        ));
+                    }
+                };
+                for k in t.keys() {
+                    if !allowed.contains(&k.as_str()) {
+                        return Err(pop_err(
+                            &format!("{key}.{k}"),
+                            format!("unknown key for a {kind} distribution"),
+                            &format!("the keys are: {}", allowed.join(", ")),
+                        ));
+                    }
+                }
+                let need = |k: &str| {
+                    num(t, k)?.ok_or_else(|| {
+                        pop_err(
+                            &format!("{key}.{k}"),
+                            format!("is missing; a {kind} distribution needs it"),
+                            fix,
+                        )
+                    })
+                };
+                let min = num(t, "min")?.unwrap_or(f64::NEG_INFINITY);
+                let max = num(t, "max")?.unwrap_or(f64::INFINITY);
+                match kind {
+                    "normal" => Dist::normal(need("mean")?, need("sd")?, min, max),
+                    "lognormal" => Dist::LogNormal {
+                        median: need("median")?,
+                        sigma: need("sigma")?,
+                        min,
+                        max,
+                    },
+                    _ => Dist::Uniform {
+                        min: need("min")?,
+                        max: need("max")?,
+                    },
+                }
+            }
+            _ => return Err(pop_err(key, "is not a distribution".into(), fix)),
+        };
+        d.check(key)?;
+        Ok(d)
+    }
+
+    fn check(&self, key: &str) -> Result<(), FileError> {
+        let bad = |m: &str| Err(pop_err(key, m.into(), "fix the distribution's numbers"));
+        match *self {
+            Dist::Fixed(v) if !v.is_finite() => bad("is not finite"),
+            Dist::Normal { mean, sd, min, max }
+                if !(mean.is_finite() && sd >= 0.0 && min < max) =>
+            {
+                bad("needs a finite mean, sd ≥ 0 and min < max")
+            }
+            Dist::LogNormal {
+                median,
+                sigma,
+                min,
+                max,
+            } if !(median > 0.0 && sigma >= 0.0 && min < max) => {
+                bad("needs median > 0, sigma ≥ 0 and min < max")
+            }
+            Dist::Uniform { min, max } if !(min.is_finite() && max.is_finite() && min <= max) => {
+                bad("needs finite min ≤ max")
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+fn truncated(
+    rng: &mut ChaCha12Rng,
+    min: f64,
+    max: f64,
+    mut draw: impl FnMut(&mut ChaCha12Rng) -> f64,
+) -> f64 {
+    let mut x = draw(rng);
+    for _ in 0..MAX_REDRAWS {
+        if x >= min && x <= max {
+            return x;
+        }
+        x = draw(rng);
+    }
+    x.clamp(min, max)
+}
+
+fn pop_err(key: &str, message: String, fix: &str) -> FileError {
+    let key = if key.is_empty() {
+        "population".to_string()
+    } else {
+        format!("population.{key}")
+    };
+    FileError {
+        file: None,
+        line: None,
+        key: Some(key),
+        message,
+        fix: fix.to_string(),
+    }
+}
+
+/// One group of passengers (sex × age).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// Name, e.g. `female-60+`.
+    pub name: String,
+    /// Share of the population (normalised over the groups drawn).
+    pub share: f64,
+    /// Stature \[m\].
+    pub stature_m: Dist,
+    /// Body mass \[kg\].
+    pub mass_kg: Dist,
+    /// Ankle strength limit on the total ankle torque \[N·m\].
+    pub max_torque_nm: Dist,
+    /// Feedback delay \[s\].
+    pub delay_s: Dist,
+}
+
+/// A population: groups, and the distributions shared by every group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Population {
+    /// The groups.
+    pub groups: Vec<Group>,
+    /// Proportional gain as a multiple of the passenger's M·g·L.
+    pub gain_per_mgl: Dist,
+    /// Derivative gain as a multiple of M·g·L \[s\].
+    pub damping_per_mgl_s: Dist,
+    /// Foot length per stature (toe 0.8, heel 0.2 of it, as the default ankle).
+    pub foot_per_stature: Dist,
+    /// Share of passengers facing backward.
+    pub facing_backward_share: f64,
+}
+
+/// Strength of women relative to men: 0.65 (Anderson, Madigan & Nussbaum 2007:
+/// plantarflexion strength about 35 % lower in women).
+pub const FEMALE_STRENGTH_FACTOR: f64 = 0.65;
+/// Strength at 60+ relative to 20–49: 0.75. ASSUMPTION: Anderson et al. 2007 report
+/// a decline after 49 years; the size is not in our references.
+pub const OLDER_STRENGTH_FACTOR: f64 = 0.75;
+/// Extra feedback delay at 60+ \[s\]: 0.02. ASSUMPTION (no source in our references).
+pub const OLDER_EXTRA_DELAY_S: f64 = 0.02;
+
+fn builtin_group(name: &str) -> Option<Group> {
+    let (male, older) = match name {
+        "male-20-49" => (true, false),
+        "female-20-49" => (false, false),
+        "male-60+" => (true, true),
+        "female-60+" => (false, true),
+        _ => return None,
+    };
+    // Medians: UMTRI 50th percentiles (Schneider et al. 1983). Spreads: assumptions.
+    let (stature, stature_sd, mass) = if male {
+        (1.753, 0.07, 77.3)
+    } else {
+        (1.618, 0.065, 62.3)
+    };
+    // 200 N·m: the report's ankle limit (after Anderson et al. 2007).
+    let strength = crate::ankle::MAX_TORQUE_DEFAULT_NM
+        * if male { 1.0 } else { FEMALE_STRENGTH_FACTOR }
+        * if older { OLDER_STRENGTH_FACTOR } else { 1.0 };
+    let delay =
+        crate::controller::PD_DELAY_DEFAULT_S + if older { OLDER_EXTRA_DELAY_S } else { 0.0 };
+    Some(Group {
+        name: name.to_string(),
+        share: 0.25,
+        stature_m: Dist::normal(
+            stature,
+            stature_sd,
+            stature - 4.0 * stature_sd,
+            stature + 4.0 * stature_sd,
+        ),
+        mass_kg: Dist::LogNormal {
+            median: mass,
+            sigma: 0.15,
+            min: 0.55 * mass,
+            max: 2.0 * mass,
+        },
+        max_torque_nm: Dist::normal(strength, 0.15 * strength, 0.4 * strength, 1.6 * strength),
+        delay_s: Dist::normal(delay, 0.015, 0.05, 0.25),
+    })
+}
+
+/// The built-in groups, in order.
+pub const BUILTIN_GROUPS: [&str; 4] = ["male-20-49", "female-20-49", "male-60+", "female-60+"];
+
+impl Default for Population {
+    /// The documented defaults (docs/sweeps.md has the table with sources).
+    fn default() -> Self {
+        Population {
+            groups: BUILTIN_GROUPS
+                .iter()
+                .map(|n| builtin_group(n).expect("built-in"))
+                .collect(),
+            // Mean of two identifications (1.55, 1.33); sd: half their difference.
+            gain_per_mgl: Dist::normal(crate::controller::PD_GAIN_PER_MGL, 0.11, 1.15, 2.0),
+            // Mean of the same two (0.51, 0.87 s); sd: half their difference.
+            damping_per_mgl_s: Dist::normal(
+                crate::controller::PD_DAMPING_PER_MGL_S,
+                0.18,
+                0.2,
+                1.5,
+            ),
+            // Winter's 0.152; sd: assumption.
+            foot_per_stature: Dist::normal(
+                crate::ankle::FOOT_LENGTH_PER_STATURE,
+                0.006,
+                0.13,
+                0.175,
+            ),
+            // Assumption.
+            facing_backward_share: 0.5,
+        }
+    }
+}
+
+const POPULATION_KEYS: &[&str] = &[
+    "groups",
+    "facing_backward_share",
+    "gain_per_mgl",
+    "damping_per_mgl_s",
+    "foot_per_stature",
+    "stature_m",
+    "mass_kg",
+    "max_torque_nm",
+    "delay_s",
+];
+const GROUP_KEYS: &[&str] = &["share", "stature_m", "mass_kg", "max_torque_nm", "delay_s"];
+
+fn check_keys(t: &Table, known: &[&str], path: &str) -> Result<(), FileError> {
+    for k in t.keys() {
+        if !known.contains(&k.as_str()) {
+            let hint = did_you_mean(k, known.iter().copied())
+                .map(|h| format!("did you mean `{h}`? "))
+                .unwrap_or_default();
+            let key = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
+            return Err(pop_err(
+                &key,
+                "unknown key".into(),
+                &format!("{hint}the keys are: {}", known.join(", ")),
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl Population {
+    /// The population of a scenario table: its `[population]` table over the
+    /// defaults (the defaults when there is none).
+    pub fn from_scenario_table(table: &Table) -> Result<Population, FileError> {
+        match table.get("population") {
+            None => Ok(Population::default()),
+            Some(Value::Table(t)) => Population::from_table(t),
+            Some(_) => Err(pop_err(
+                "",
+                "is not a table".into(),
+                "write a [population] section",
+            )),
+        }
+    }
+
+    /// Reads a `[population]` table.
+    pub fn from_table(t: &Table) -> Result<Population, FileError> {
+        check_keys(t, POPULATION_KEYS, "")?;
+        let mut p = Population::default();
+        if let Some(v) = t.get("facing_backward_share") {
+            let s = v.as_float().or(v.as_integer().map(|i| i as f64));
+            p.facing_backward_share = s.filter(|s| (0.0..=1.0).contains(s)).ok_or_else(|| {
+                pop_err(
+                    "facing_backward_share",
+                    format!("{v} is not a share"),
+                    "give a number from 0 to 1",
+                )
+            })?;
+        }
+        for (k, slot) in [
+            ("gain_per_mgl", &mut p.gain_per_mgl),
+            ("damping_per_mgl_s", &mut p.damping_per_mgl_s),
+            ("foot_per_stature", &mut p.foot_per_stature),
+        ] {
+            if let Some(v) = t.get(k) {
+                *slot = Dist::parse(k, v)?;
+            }
+        }
+        // Population-wide group fields.
+        let mut common: Vec<(&str, Dist)> = Vec::new();
+        for k in &GROUP_KEYS[1..] {
+            if let Some(v) = t.get(*k) {
+                common.push((k, Dist::parse(k, v)?));
+            }
+        }
+        if let Some(groups) = t.get("groups") {
+            let groups = groups.as_table().ok_or_else(|| {
+                pop_err(
+                    "groups",
+                    "is not a table".into(),
+                    "write [population.groups.\"female-60+\"] sections",
+                )
+            })?;
+            if groups.is_empty() {
+                return Err(pop_err(
+                    "groups",
+                    "is empty".into(),
+                    "name at least one group, e.g. [population.groups.\"female-60+\"]",
+                ));
+            }
+            let mut list = Vec::new();
+            for (name, g) in groups {
+                let path = format!("groups.\"{name}\"");
+                let g = g.as_table().ok_or_else(|| {
+                    pop_err(&path, "is not a table".into(), "write it as a table")
+                })?;
+                check_keys(g, GROUP_KEYS, &path)?;
+                let mut group = match builtin_group(name) {
+                    Some(b) => b,
+                    None => {
+                        let missing: Vec<&str> = ["stature_m", "mass_kg"]
+                            .into_iter()
+                            .filter(|k| !g.contains_key(*k) && !common.iter().any(|(c, _)| c == k))
+                            .collect();
+                        if !missing.is_empty() {
+                            return Err(pop_err(
+                                &path,
+                                format!(
+                                    "is not a built-in group and gives no {}",
+                                    missing.join(" or ")
+                                ),
+                                &format!(
+                                    "give them, or use a built-in group name: {}",
+                                    BUILTIN_GROUPS.join(", ")
+                                ),
+                            ));
+                        }
+                        Group {
+                            name: name.clone(),
+                            ..builtin_group("male-20-49").expect("built-in")
+                        }
+                    }
+                };
+                group.share = 1.0;
+                apply_common(&mut group, &common);
+                if let Some(v) = g.get("share") {
+                    group.share = v
+                        .as_float()
+                        .or(v.as_integer().map(|i| i as f64))
+                        .filter(|s| *s >= 0.0 && s.is_finite())
+                        .ok_or_else(|| {
+                            pop_err(
+                                &format!("{path}.share"),
+                                format!("{v} is not a share"),
+                                "give a number ≥ 0",
+                            )
+                        })?;
+                }
+                for k in &GROUP_KEYS[1..] {
+                    if let Some(v) = g.get(*k) {
+                        let d = Dist::parse(&format!("{path}.{k}"), v)?;
+                        set_field(&mut group, k, d);
+                    }
+                }
+                list.push(group);
+            }
+            p.groups = list;
+        } else {
+            for g in &mut p.groups {
+                apply_common(g, &common);
+            }
+        }
+        p.normalise()
+            .map_err(|m| pop_err("groups", m, "give the groups shares > 0"))?;
+        Ok(p)
+    }
+
+    fn normalise(&mut self) -> Result<(), String> {
+        let total: f64 = self.groups.iter().map(|g| g.share).sum();
+        if total.is_nan() || total <= 0.0 {
+            return Err("the shares add up to 0".into());
+        }
+        for g in &mut self.groups {
+            g.share /= total;
+        }
+        Ok(())
+    }
+
+    /// Keeps only the named groups (for `--group`), shares renormalised.
+    pub fn select(&mut self, names: &[String]) -> Result<(), FileError> {
+        if names.is_empty() {
+            return Ok(());
+        }
+        let known: Vec<String> = self.groups.iter().map(|g| g.name.clone()).collect();
+        for n in names {
+            if !known.contains(n) {
+                let hint = did_you_mean(n, known.iter().map(String::as_str))
+                    .map(|h| format!("did you mean `{h}`? "))
+                    .unwrap_or_default();
+                return Err(FileError {
+                    file: None,
+                    line: None,
+                    key: None,
+                    message: format!("--group {n}: no such group"),
+                    fix: format!("{hint}the groups are: {}", known.join(", ")),
+                });
+            }
+        }
+        self.groups.retain(|g| names.contains(&g.name));
+        self.normalise().map_err(|m| FileError {
+            file: None,
+            line: None,
+            key: None,
+            message: format!("--group: {m}"),
+            fix: "select groups whose share is > 0".into(),
+        })
+    }
+
+    /// Draws passenger `index` of `seed`.
+    pub fn draw(&self, seed: u64, index: u64) -> Person {
+        let mut rng = case_rng(seed, index);
+        let u: f64 = rng.random();
+        let mut acc = 0.0;
+        let mut group = self.groups.len() - 1;
+        for (k, g) in self.groups.iter().enumerate() {
+            acc += g.share;
+            if u < acc {
+                group = k;
+                break;
+            }
+        }
+        let g = &self.groups[group];
+        let facing = if rng.random::<f64>() < self.facing_backward_share {
+            Facing::Backward
+        } else {
+            Facing::Forward
+        };
+        Person {
+            group,
+            facing,
+            stature_m: g.stature_m.sample(&mut rng),
+            mass_kg: g.mass_kg.sample(&mut rng),
+            max_torque_nm: g.max_torque_nm.sample(&mut rng),
+            delay_s: g.delay_s.sample(&mut rng),
+            gain_per_mgl: self.gain_per_mgl.sample(&mut rng),
+            damping_per_mgl_s: self.damping_per_mgl_s.sample(&mut rng),
+            foot_per_stature: self.foot_per_stature.sample(&mut rng),
+        }
+    }
+
+    /// Group names, in order.
+    pub fn group_names(&self) -> Vec<String> {
+        self.groups.iter().map(|g| g.name.clone()).collect()
+    }
+}
+
+fn set_field(g: &mut Group, k: &str, d: Dist) {
+    match k {
+        "stature_m" => g.stature_m = d,
+        "mass_kg" => g.mass_kg = d,
+        "max_torque_nm" => g.max_torque_nm = d,
+        "delay_s" => g.delay_s = d,
+        _ => unreachable!("GROUP_KEYS"),
+    }
+}
+
+fn apply_common(g: &mut Group, common: &[(&str, Dist)]) {
+    for (k, d) in common {
+        set_field(g, k, d.clone());
+    }
+}
+
+/// The RNG of case `index` under `seed`: ChaCha12 keyed from the seed, stream
+/// number `index` (independent streams; no case shares draws with another).
+pub fn case_rng(seed: u64, index: u64) -> ChaCha12Rng {
+    let mut rng = ChaCha12Rng::seed_from_u64(seed);
+    rng.set_stream(index);
+    rng
+}
+
+/// One drawn passenger.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Person {
+    /// Index into [`Population::groups`].
+    pub group: usize,
+    /// Facing direction.
+    pub facing: Facing,
+    /// Stature \[m\].
+    pub stature_m: f64,
+    /// Mass \[kg\].
+    pub mass_kg: f64,
+    /// Ankle strength \[N·m\].
+    pub max_torque_nm: f64,
+    /// Feedback delay \[s\].
+    pub delay_s: f64,
+    /// Proportional gain / M·g·L.
+    pub gain_per_mgl: f64,
+    /// Derivative gain / M·g·L \[s\].
+    pub damping_per_mgl_s: f64,
+    /// Foot length / stature.
+    pub foot_per_stature: f64,
+}
+
+impl Person {
+    /// The scenario of this passenger: `base` (profile, criteria, run length,
+    /// initial state, controller onset) with the passenger, ankle and controller
+    /// replaced. The passive ankle takes the default ratios of M·g·L; CoM at
+    /// 0.575·stature; the time step is the base's, shortened to the delay if longer.
+    pub fn scenario(&self, base: &Scenario) -> Scenario {
+        let mut passenger = Passenger::from_stature(self.stature_m, self.mass_kg);
+        passenger.facing = self.facing;
+        let mgl = passenger.gravity_stiffness_nm_per_rad();
+        let foot = self.foot_per_stature * self.stature_m;
+        let ankle = Ankle {
+            max_torque_nm: Some(self.max_torque_nm),
+            toe_m: crate::ankle::TOE_SHARE_OF_FOOT * foot,
+            heel_m: (1.0 - crate::ankle::TOE_SHARE_OF_FOOT) * foot,
+            ..Ankle::default_for(&passenger)
+        };
+        let onset_s = match &base.controller {
+            Controller::DelayedPd(pd) => pd.onset_s,
+            _ => 0.0,
+        };
+        Scenario {
+            passenger,
+            ankle,
+            controller: Controller::DelayedPd(DelayedPd {
+                gain_nm_per_rad: self.gain_per_mgl * mgl,
+                damping_nms_per_rad: self.damping_per_mgl_s * mgl,
+                delay_s: self.delay_s,
+                onset_s,
+            }),
+            time_step_s: base.time_step_s.min(self.delay_s),
+            criteria: base.criteria.clone(),
+            profile: base.profile.clone(),
+            duration_s: base.duration_s,
+            initial: base.initial,
+        }
+    }
+}
+
+/// Wilson score interval for `k` successes in `n` trials at normal quantile `z`.
+pub fn wilson(k: u64, n: u64, z: f64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let n_f = n as f64;
+    let p = k as f64 / n_f;
+    let z2 = z * z;
+    let denom = 1.0 + z2 / n_f;
+    let centre = (p + z2 / (2.0 * n_f)) / denom;
+    let half = z * (p * (1.0 - p) / n_f + z2 / (4.0 * n_f * n_f)).sqrt() / denom;
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// z for a two-sided 95 % interval.
+pub const Z_95: f64 = 1.959_963_984_540_054;
+
+/// Resolution of the foot-off quantiles \[s\]: times are counted in bins this wide.
+pub const QUANTILE_BIN_S: f64 = 1e-4;
+
+/// Counts of one group, with a histogram of foot-off times (flat memory).
+#[derive(Debug, Clone, Default)]
+struct Counts {
+    n: u64,
+    lost: u64,
+    invalid: u64,
+    bins: Vec<u64>,
+}
+
+impl Counts {
+    fn add(&mut self, foot_off: Option<Option<f64>>) {
+        self.n += 1;
+        match foot_off {
+            None => self.invalid += 1,
+            Some(None) => {}
+            Some(Some(t)) => {
+                self.lost += 1;
+                let b = (t.max(0.0) / QUANTILE_BIN_S) as usize;
+                if b >= self.bins.len() {
+                    self.bins.resize(b + 1, 0);
+                }
+                self.bins[b] += 1;
+            }
+        }
+    }
+
+    fn quantile(&self, q: f64) -> Option<f64> {
+        if self.lost == 0 {
+            return None;
+        }
+        let target = ((q * self.lost as f64).ceil() as u64).clamp(1, self.lost);
+        let mut acc = 0;
+        for (b, &c) in self.bins.iter().enumerate() {
+            acc += c;
+            if acc >= target {
+                return Some((b as f64 + 0.5) * QUANTILE_BIN_S);
+            }
+        }
+        None
+    }
+}
+
+/// One line of a population summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupSummary {
+    /// Group name, or `all`.
+    pub group: String,
+    /// Passengers drawn.
+    pub n: u64,
+    /// Passengers who lost balance.
+    pub lost: u64,
+    /// Cases that could not be simulated (counted in `n`, not in `lost`).
+    pub invalid: u64,
+    /// lost / (n − invalid).
+    pub share_lost: f64,
+    /// 95 % Wilson interval of the share.
+    pub ci_95: (f64, f64),
+    /// Foot-off time quantiles 5, 25, 50, 75, 95 % among those who lost balance
+    /// \[s\], to [`QUANTILE_BIN_S`].
+    pub foot_off_quantiles_s: [Option<f64>; 5],
+}
+
+/// The quantiles reported.
+pub const QUANTILES: [f64; 5] = [0.05, 0.25, 0.5, 0.75, 0.95];
+
+/// Accumulates a population run (in case order, or any order: it only counts).
+#[derive(Debug, Clone)]
+pub struct Summary {
+    names: Vec<String>,
+    groups: Vec<Counts>,
+    all: Counts,
+}
+
+impl Summary {
+    /// An empty summary for these groups.
+    pub fn new(names: Vec<String>) -> Summary {
+        Summary {
+            groups: vec![Counts::default(); names.len()],
+            names,
+            all: Counts::default(),
+        }
+    }
+
+    /// Adds one passenger: `None` if the case could not be simulated, else its
+    /// foot-off time (`None` when balanced).
+    pub fn add(&mut self, group: usize, foot_off: Option<Option<f64>>) {
+        self.groups[group].add(foot_off);
+        self.all.add(foot_off);
+    }
+
+    /// One line per group that was drawn, then `all`.
+    pub fn lines(&self) -> Vec<GroupSummary> {
+        let line = |name: &str, c: &Counts| {
+            let valid = c.n - c.invalid;
+            GroupSummary {
+                group: name.to_string(),
+                n: c.n,
+                lost: c.lost,
+                invalid: c.invalid,
+                share_lost: if valid > 0 {
+                    c.lost as f64 / valid as f64
+                } else {
+                    f64::NAN
+                },
+                ci_95: wilson(c.lost, valid, Z_95),
+                foot_off_quantiles_s: QUANTILES.map(|q| c.quantile(q)),
+            }
+        };
+        let mut out: Vec<GroupSummary> = self
+            .names
+            .iter()
+            .zip(&self.groups)
+            .filter(|(_, c)| c.n > 0)
+            .map(|(n, c)| line(n, c))
+            .collect();
+        out.push(line("all", &self.all));
+        out
+    }
+}
