@@ -76,10 +76,28 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
         )
     })?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    // `#` comment lines are blanked here rather than by the csv reader, whose line
+    // count skips them: every line keeps its number for the messages.
+    let text: String = text
+        .split_inclusive('\n')
+        .map(|l| {
+            if l.trim_start().starts_with('#') {
+                if l.ends_with("\r\n") {
+                    "\r\n"
+                } else if l.ends_with('\n') {
+                    "\n"
+                } else {
+                    ""
+                }
+            } else {
+                l
+            }
+        })
+        .collect();
     if text.trim().is_empty() {
         return Err(err(
             None,
-            "is empty".into(),
+            "is empty (or only comments)".into(),
             "give a header line `time_s,accel_mps2` and at least two rows",
         ));
     }
@@ -87,7 +105,6 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
         .has_headers(true)
         .flexible(true)
         .trim(csv::Trim::All)
-        .comment(Some(b'#'))
         .from_reader(text.as_bytes());
     let headers = reader
         .headers()
@@ -99,7 +116,18 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
             )
         })?
         .clone();
-    let header_line = reader.position().line().max(1);
+    // Line numbers from byte offsets: the csv reader's own count skips blank lines.
+    let newlines: Vec<usize> = text.match_indices('\n').map(|(i, _)| i).collect();
+    // A record's position is where the previous one ended: skip the line ends.
+    let line_of = |byte: u64| {
+        let rest = text.get(byte as usize..).unwrap_or("");
+        let start = text.len() - rest.trim_start_matches(['\r', '\n']).len();
+        newlines.partition_point(|&i| i < start) as u64 + 1
+    };
+    let header_line = text
+        .lines()
+        .position(|l| !l.trim().is_empty())
+        .map_or(1, |i| i as u64 + 1);
     let names: Vec<String> = headers.iter().map(|h| h.to_ascii_lowercase()).collect();
     let find = |cols: &[(&'static str, f64)]| {
         cols.iter()
@@ -116,6 +144,16 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
             ),
             "add a header line `time_s,accel_mps2` (or accel_g, accel_kmh_per_s for other units)",
         ));
+    }
+    if let [only] = names.as_slice() {
+        if let Some(sep) = [';', '\t'].into_iter().find(|&c| only.contains(c)) {
+            let sep = if sep == ';' { "`;`" } else { "tabs" };
+            return Err(err(
+                Some(header_line),
+                format!("the header `{only}` is one column: the file looks separated by {sep}, not commas"),
+                "export the log with commas between columns and a dot as the decimal separator",
+            ));
+        }
     }
     let (ti, _tname, tf) = find(&TIME_COLUMNS).ok_or_else(|| {
         err(
@@ -145,11 +183,11 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
                 "check quoting and separators",
             )
         })?;
-        let line = record.position().map_or(0, |p| p.line());
+        let line = record.position().map_or(0, |p| line_of(p.byte()));
         if record.iter().all(|f| f.is_empty()) {
             continue;
         }
-        let field = |i: usize, col: &str| -> Result<f64, CsvError> {
+        let field = |i: usize, col: &str, factor: f64| -> Result<f64, CsvError> {
             let raw = record.get(i).ok_or_else(|| {
                 err(
                     Some(line),
@@ -175,10 +213,19 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
                     "remove or fill the missing sample",
                 ));
             }
-            Ok(v)
+            // A finite value can overflow in the unit conversion (1e308 g).
+            let scaled = v * factor;
+            if !scaled.is_finite() {
+                return Err(err(
+                    Some(line),
+                    format!("`{col}` = {raw} is too large to convert to SI units"),
+                    "check the column's unit and the value; vehicle accelerations are a few m/s²",
+                ));
+            }
+            Ok(scaled)
         };
-        let t = field(ti, &names[ti])? * tf;
-        let a = field(ai, &names[ai])? * af;
+        let t = field(ti, &names[ti], tf)?;
+        let a = field(ai, &names[ai], af)?;
         if let Some(&prev) = time_s.last() {
             if t <= prev {
                 let what = if t == prev {
