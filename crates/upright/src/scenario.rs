@@ -117,6 +117,26 @@ impl Scenario {
             p.inertia_com_kgm2,
             "omit it for the default M·L²/12",
         )?;
+        // Each value finite, but their products can still overflow.
+        if !p.gravity_stiffness_nm_per_rad().is_finite() {
+            return Err(InvalidParameter::new(
+                "passenger.mass_kg",
+                num(p.mass_kg),
+                &format!(
+                    "with com_height_m = {}, makes M·g·L overflow",
+                    num(p.com_height_m)
+                ),
+                "give a body mass in kg and a CoM height in m, e.g. 77.3 and 1.0079",
+            ));
+        }
+        if !p.inertia_ankle_kgm2().is_finite() {
+            return Err(InvalidParameter::new(
+                "passenger.inertia_com_kgm2",
+                num(p.inertia_com_kgm2),
+                "makes the inertia about the ankle, M·L² + I_c, overflow",
+                "give an inertia in kg·m², or omit it for the default M·L²/12",
+            ));
+        }
 
         let a = &self.ankle;
         non_negative(
@@ -133,7 +153,7 @@ impl Scenario {
             positive(
                 "ankle.max_torque_nm",
                 t,
-                "a strength limit in N·m, e.g. 200, or omit it for no limit",
+                "a strength limit in N·m, e.g. 200, or \"none\" for no limit (omitting it keeps the default 200)",
             )?;
         }
         positive(
@@ -228,34 +248,42 @@ impl Scenario {
         if self.duration_s / self.time_step_s > MAX_STEPS {
             return Err(InvalidParameter::new(
                 "duration_s",
-                self.duration_s,
+                num(self.duration_s),
                 &format!(
                     "needs more than {MAX_STEPS:e} steps of {} s",
-                    self.time_step_s
+                    num(self.time_step_s)
                 ),
                 "shorten duration_s or lengthen time_step_s",
             ));
         }
-        finite("initial.theta_rad", self.initial.theta_rad)?;
-        finite("initial.omega_radps", self.initial.omega_radps)?;
+        finite(
+            "initial.theta_rad",
+            self.initial.theta_rad,
+            "an initial tilt in rad, e.g. 0.0",
+        )?;
+        finite(
+            "initial.omega_radps",
+            self.initial.omega_radps,
+            "an initial tilt rate in rad/s, e.g. 0.0",
+        )?;
         Ok(())
     }
 
     fn validate_profile(&self) -> Result<(), InvalidParameter> {
         match &self.profile {
             Profile::Trapezoid(t) => {
-                finite("profile.onset_s", t.onset_s)?;
+                finite("profile.onset_s", t.onset_s, FIX_TIME)?;
                 positive(
                     "profile.jerk_mps3",
                     t.jerk_mps3,
                     "a jerk magnitude in m/s³, e.g. 1.0",
                 )?;
-                finite("profile.peak_mps2", t.peak_mps2)?;
+                finite("profile.peak_mps2", t.peak_mps2, FIX_ACCEL)?;
                 non_negative("profile.hold_s", t.hold_s, "a hold time in s, 0 or more")?;
             }
             Profile::Step(s) => {
-                finite("profile.onset_s", s.onset_s)?;
-                finite("profile.accel_mps2", s.accel_mps2)?;
+                finite("profile.onset_s", s.onset_s, FIX_TIME)?;
+                finite("profile.accel_mps2", s.accel_mps2, FIX_ACCEL)?;
                 if let Some(d) = s.duration_s {
                     non_negative(
                         "profile.duration_s",
@@ -285,8 +313,8 @@ impl Scenario {
                     ));
                 }
                 for (i, (&t, &a)) in s.time_s.iter().zip(&s.accel_mps2).enumerate() {
-                    finite(&format!("profile.time_s[{i}]"), t)?;
-                    finite(&format!("profile.accel_mps2[{i}]"), a)?;
+                    finite(&format!("profile.time_s[{i}]"), t, FIX_TIME)?;
+                    finite(&format!("profile.accel_mps2[{i}]"), a, FIX_ACCEL)?;
                     if i > 0 && t <= s.time_s[i - 1] {
                         return Err(InvalidParameter::new(
                             &format!("profile.time_s[{i}]"),
@@ -302,7 +330,21 @@ impl Scenario {
     }
 }
 
-fn finite(field: &str, v: f64) -> Result<(), InvalidParameter> {
+const FIX_TIME: &str = "a time in s, e.g. 0.5";
+const FIX_ACCEL: &str = "an acceleration in m/s², negative for braking, e.g. -2.5";
+
+/// A value for a message: plain, or in exponent form when very large or small (so
+/// 1e300 is not printed as 301 digits).
+fn num(v: f64) -> String {
+    if v.is_finite() && v != 0.0 && !(1e-6..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// NaN and ±∞ are refused everywhere (TOML allows `nan` and `inf`).
+fn finite(field: &str, v: f64, fix: &str) -> Result<(), InvalidParameter> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -310,19 +352,19 @@ fn finite(field: &str, v: f64) -> Result<(), InvalidParameter> {
             field,
             v,
             "is not a finite number",
-            "give a finite number",
+            &format!("give a finite number: {fix}"),
         ))
     }
 }
 
 fn positive(field: &str, v: f64, fix: &str) -> Result<(), InvalidParameter> {
-    finite(field, v)?;
+    finite(field, v, fix)?;
     if v > 0.0 {
         Ok(())
     } else {
         Err(InvalidParameter::new(
             field,
-            v,
+            num(v),
             "must be greater than 0",
             fix,
         ))
@@ -330,22 +372,33 @@ fn positive(field: &str, v: f64, fix: &str) -> Result<(), InvalidParameter> {
 }
 
 fn non_negative(field: &str, v: f64, fix: &str) -> Result<(), InvalidParameter> {
-    finite(field, v)?;
+    finite(field, v, fix)?;
     if v >= 0.0 {
         Ok(())
     } else {
-        Err(InvalidParameter::new(field, v, "must not be negative", fix))
+        Err(InvalidParameter::new(
+            field,
+            num(v),
+            "must not be negative",
+            fix,
+        ))
     }
 }
 
 fn angle_limit(field: &str, rad: f64) -> Result<(), InvalidParameter> {
     let deg = rad.to_degrees();
+    // Show the degrees the user wrote: 120, not 119.99999999999999 after deg → rad → deg.
+    let shown = if (deg - deg.round()).abs() < 1e-9 {
+        deg.round()
+    } else {
+        deg
+    };
     if deg.is_finite() && deg > 0.0 && deg < 90.0 {
         Ok(())
     } else {
         Err(InvalidParameter::new(
             field,
-            deg,
+            num(shown),
             "must lie strictly between 0° and 90°",
             "give an angle in degrees, e.g. 10",
         ))

@@ -177,6 +177,7 @@ pub fn load_str(
     let ctx = Ctx {
         text,
         file: path.map(|p| p.display().to_string()),
+        overridden: overrides.iter().map(|o| o.key.clone()).collect(),
     };
     let mut table: Table = toml::from_str(text).map_err(|e| {
         let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
@@ -241,6 +242,7 @@ pub fn resolve_table(table: &Table, path: Option<&Path>) -> Result<LoadedScenari
     let ctx = Ctx {
         text: "",
         file: path.map(|p| p.display().to_string()),
+        overridden: Vec::new(),
     };
     let mut loaded = resolve(
         &ctx,
@@ -276,16 +278,39 @@ fn merge(base: &mut Table, top: Table) {
 struct Ctx<'a> {
     text: &'a str,
     file: Option<String>,
+    /// Keys set by overrides (`--set`), whose value is not the file's.
+    overridden: Vec<String>,
 }
 
 impl Ctx<'_> {
     fn err(&self, key: &str, message: String, fix: &str) -> FileError {
+        let (line, message) = self.place(key, message);
         FileError {
             file: self.file.clone(),
-            line: find_line(self.text, key),
+            line,
             key: Some(key.to_string()),
             message,
             fix: fix.to_string(),
+        }
+    }
+
+    /// The line of `key` in the file, unless an override set it (then the file's
+    /// line would point at a value that is not the one used): the message says so.
+    fn place(&self, key: &str, message: String) -> (Option<usize>, String) {
+        // `key` lies inside an overridden table, or an override reached inside it.
+        let within = |inner: &str, outer: &str| {
+            inner
+                .strip_prefix(outer)
+                .is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']))
+        };
+        let by_override = self
+            .overridden
+            .iter()
+            .any(|o| within(key, o) || within(o, key));
+        if by_override {
+            (None, format!("{message} (set by a command-line override)"))
+        } else {
+            (find_line(self.text, key), message)
         }
     }
 }
@@ -591,7 +616,6 @@ fn resolve(
     let criteria = resolve_criteria(section(ctx, table, "criteria")?)?;
     let mut warnings = Vec::new();
     let (profile, profile_label) = resolve_profile(
-        ctx,
         section(ctx, table, "profile")?,
         base_dir.as_deref(),
         &mut warnings,
@@ -606,10 +630,9 @@ fn resolve(
             }
         }
     };
+    let duration_s = top.f64("duration_s")?;
     let scenario = Scenario {
-        duration_s: top
-            .f64("duration_s")?
-            .unwrap_or_else(|| default_duration_s(&profile)),
+        duration_s: duration_s.unwrap_or_else(|| default_duration_s(&profile)),
         time_step_s: top
             .f64("time_step_s")?
             .unwrap_or_else(|| default_time_step_s(&controller)),
@@ -632,12 +655,20 @@ fn resolve(
     }
     scenario.validate().map_err(|e| {
         let key = e.field.split('[').next().unwrap_or(&e.field).to_string();
+        let (mut message, mut fix) = (format!("{} {}", e.value, e.problem), e.fix.clone());
+        if e.field == "duration_s" && duration_s.is_none() {
+            message.push_str(
+                " (duration_s is not given: it defaults to 2 s after the profile settles)",
+            );
+            fix = format!("{fix}; or check the profile's times");
+        }
+        let (line, message) = ctx.place(&key, message);
         FileError {
             file: ctx.file.clone(),
-            line: find_line(ctx.text, &key),
+            line,
             key: Some(e.field.clone()),
-            message: format!("= {}: {}", e.value, e.problem),
-            fix: e.fix.clone(),
+            message,
+            fix,
         }
     })?;
     Ok(LoadedScenario {
@@ -855,7 +886,6 @@ fn resolve_criteria(s: Option<Section>) -> Result<Criteria, FileError> {
 }
 
 fn resolve_profile(
-    ctx: &Ctx,
     s: Option<Section>,
     base_dir: Option<&Path>,
     warnings: &mut Vec<String>,
@@ -904,11 +934,12 @@ fn resolve_profile(
             match (csv, t, a) {
                 (Some(file), None, None) => {
                     let path = base_dir.map_or_else(|| PathBuf::from(file), |d| d.join(file));
+                    // The CSV's own file and line are the place to point at.
                     let read = read_csv_profile(&path).map_err(|e| FileError {
-                        file: ctx.file.clone(),
-                        line: find_line(ctx.text, "profile.csv"),
-                        key: Some("profile.csv".into()),
-                        message: format!("{}: {}", e.location, e.message),
+                        file: Some(e.location),
+                        line: None,
+                        key: None,
+                        message: e.message,
                         fix: e.fix,
                     })?;
                     warnings.extend(read.warnings);
