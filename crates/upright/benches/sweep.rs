@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
 use upright::scenario_file::{load_str, resolve_table};
 use upright::sweep::{run_case, Axis, Sweep};
-use upright::Workspace;
+use upright::{Population, Workspace};
 
 const CASES: u64 = 256;
 
@@ -48,5 +48,33 @@ fn sweep_cases(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, sweep_cases);
+/// Population-style cases: default population, 5 s delayed-PD runs stopped at
+/// foot-off, in hard braking (most lose balance early) and normal braking (most
+/// keep it for the whole run).
+fn population_cases(c: &mut Criterion) {
+    let population = Population::default();
+    let mut g = c.benchmark_group("population");
+    g.throughput(Throughput::Elements(CASES));
+    for (name, text) in [
+        ("bus_brake_2_5_256_cases", ""),
+        (
+            "bus_brake_1_0_256_cases",
+            "[profile]\nkind = \"preset\"\nname = \"bus-brake-1.0\"\n",
+        ),
+    ] {
+        let base = load_str(text, None, &[]).unwrap().scenario;
+        let mut ws = Workspace::default();
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                for i in 0..CASES {
+                    let s = population.draw(1, black_box(i)).scenario(&base);
+                    black_box(run_case(&mut ws, &s).unwrap());
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, sweep_cases, population_cases);
 criterion_main!(benches);
