@@ -892,3 +892,80 @@ fn mangled_example_scenarios_never_panic() {
         }
     }
 }
+
+#[test]
+fn malformed_vary_expressions() {
+    let vary = |expr: &str| {
+        let mut c = upright();
+        c.args(["sweep", "--vary", expr]);
+        c
+    };
+    refused(
+        &mut vary("profile.peak_mps2"),
+        &[
+            "--vary profile.peak_mps2",
+            "has no `=`",
+            "KEY=START:END:COUNT",
+        ],
+    );
+    refused(
+        &mut vary("profile.peak_mps2=-1:-3"),
+        &["`-1:-3` is not START:END:COUNT", "fix:"],
+    );
+    refused(
+        &mut vary("profile.peak_mps2=a:-3:5"),
+        &["START `a` is not a number"],
+    );
+    refused(
+        &mut vary("profile.peak_mps2=nan:-3:5"),
+        &["START `nan` is not a number"],
+    );
+    refused(
+        &mut vary("profile.peak_mps2=-1:-3:0"),
+        &["COUNT `0` is not a whole number ≥ 1"],
+    );
+    refused(&mut vary("profile.peak_mps2=-1:-3:1.5"), &["COUNT `1.5`"]);
+    refused(
+        &mut vary("profile.peak_mps=-1:-3:5"),
+        &["`profile.peak_mps`", "did you mean `profile.peak_mps2`"],
+    );
+    refused(
+        &mut vary("passenger.mass_kg=70,-5"),
+        &[
+            "passenger.mass_kg",
+            "-5 must be greater than 0",
+            "e.g. 77.3",
+        ],
+    );
+}
+
+/// A grid of more than 10⁶ cases needs `--yes`; the refusal is immediate.
+#[test]
+fn absurd_vary_grid_needs_yes() {
+    let started = std::time::Instant::now();
+    refused(
+        upright().args([
+            "sweep",
+            "--vary",
+            "profile.peak_mps2=-1:-3:1001",
+            "--vary",
+            "controller.delay_s=0.05:0.2:1001",
+        ]),
+        &["1002001 cases", "--yes"],
+    );
+    assert!(started.elapsed().as_secs() < 10, "{:?}", started.elapsed());
+}
+
+/// KNOWN GAP (reported; the sweep code is not this module's): one `--vary` with a
+/// huge COUNT is expanded before the case count is checked, so a typo such as
+/// `:100000000` runs for minutes and takes gigabytes before it is refused.
+#[test]
+#[ignore = "known gap: --vary values are materialised before the --yes check"]
+fn huge_vary_count_is_refused_at_once() {
+    let started = std::time::Instant::now();
+    refused(
+        upright().args(["sweep", "--vary", "profile.peak_mps2=-1:-3:100000000"]),
+        &["100000000 cases", "--yes"],
+    );
+    assert!(started.elapsed().as_secs() < 2, "{:?}", started.elapsed());
+}
