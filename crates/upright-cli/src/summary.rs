@@ -150,8 +150,15 @@ pub fn describe_model(s: &upright::Scenario) -> String {
     let ctrl = match &s.controller {
         Controller::None => "no muscle controller".to_string(),
         Controller::DelayedPd(pd) => format!(
-            "delayed-pd (K_a {:.0} N·m/rad, D_a {:.0} N·m·s/rad, delay {:.3} s)",
-            pd.gain_nm_per_rad, pd.damping_nms_per_rad, pd.delay_s
+            "delayed-pd (K_a {:.0} N·m/rad, D_a {:.0} N·m·s/rad, delay {:.3} s{})",
+            pd.gain_nm_per_rad,
+            pd.damping_nms_per_rad,
+            pd.delay_s,
+            if pd.lean_weight != 0.0 {
+                format!(", lean weight {}", pd.lean_weight)
+            } else {
+                String::new()
+            }
         ),
         Controller::Report(r) => format!(
             "report (reaction {:.3} s, k_p {:.0}, k_h {:.0} N·m/rad², horizon {:.2} s)",

@@ -31,10 +31,15 @@ pub enum Controller {
     Report(ReportController),
 }
 
-/// Delayed PD feedback: `τ_a(t) = K_a·θ(t−d) + D_a·ω(t−d)` for `t ≥ onset`, 0 before.
+/// Delayed PD feedback: `τ_a(t) = K_a·(θ(t−d) − w·θ_gi(t−d)) + D_a·ω(t−d)` for
+/// `t ≥ onset`, 0 before (docs/model.md, eq. M8).
 ///
+/// `θ_gi = atan(a_b/g)` is the tilt of the gravito-inertial vertical: the lean at which
+/// gravity balances the floor's inertial load. With the lean weight `w = 0` (the
+/// default) the body is regulated to the vehicle's vertical, as in the identified
+/// models; `w = 1` regulates it to the gravito-inertial vertical, as the vestibular
+/// sense alone would (Peterka 2002 finds the senses' weights shift with conditions).
 /// Before `t = 0` the delayed signals hold the initial state (at rest by default).
-/// This is the structure identified in standing-balance studies (Peterka 2002).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DelayedPd {
     /// Proportional gain K_a \[N·m/rad\].
@@ -45,6 +50,9 @@ pub struct DelayedPd {
     pub delay_s: f64,
     /// Time \[s\] from which the controller acts (0 before).
     pub onset_s: f64,
+    /// Lean weight w ∈ \[0, 1\]: how far the reference posture leans towards the
+    /// gravito-inertial vertical. Default 0.
+    pub lean_weight: f64,
 }
 
 impl DelayedPd {
@@ -57,6 +65,7 @@ impl DelayedPd {
             damping_nms_per_rad: PD_DAMPING_PER_MGL_S * mgl,
             delay_s: PD_DELAY_DEFAULT_S,
             onset_s: 0.0,
+            lean_weight: 0.0,
         }
     }
 }

@@ -708,6 +708,7 @@ impl Person {
                 damping_nms_per_rad: self.damping_per_mgl_s * mgl,
                 delay_s: self.delay_s,
                 onset_s,
+                lean_weight: 0.0,
             }),
             time_step_s: base.time_step_s.min(self.delay_s),
             criteria: base.criteria.clone(),

@@ -186,6 +186,19 @@ impl Scenario {
                     "a feedback delay in s, e.g. 0.1",
                 )?;
                 non_negative("controller.onset_s", pd.onset_s, "a time in s, 0 or later")?;
+                finite(
+                    "controller.lean_weight",
+                    pd.lean_weight,
+                    "a lean weight between 0 and 1",
+                )?;
+                if !(0.0..=1.0).contains(&pd.lean_weight) {
+                    return Err(InvalidParameter::new(
+                        "controller.lean_weight",
+                        pd.lean_weight,
+                        "must lie between 0 and 1",
+                        "use 0 (vehicle vertical, the default) up to 1 (gravito-inertial vertical)",
+                    ));
+                }
                 if pd.delay_s > 0.0 && self.time_step_s > pd.delay_s {
                     return Err(InvalidParameter::new(
                         "time_step_s",

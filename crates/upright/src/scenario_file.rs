@@ -392,6 +392,7 @@ const PD_KEYS: &[&str] = &[
     "damping_nms_per_rad",
     "delay_s",
     "onset_s",
+    "lean_weight",
 ];
 const REPORT_KEYS: &[&str] = &[
     "kind",
@@ -797,6 +798,7 @@ fn resolve_controller(s: Option<Section>, passenger: &Passenger) -> Result<Contr
                     .unwrap_or(d.damping_nms_per_rad),
                 delay_s: s.f64("delay_s")?.unwrap_or(d.delay_s),
                 onset_s: s.f64("onset_s")?.unwrap_or(d.onset_s),
+                lean_weight: s.f64("lean_weight")?.unwrap_or(d.lean_weight),
             }))
         }
         "report" => {

@@ -14,6 +14,7 @@ use crate::outcome::{
 use crate::profile::{CompiledProfile, Side};
 use crate::scenario::Scenario;
 use crate::trajectory::{Trajectory, STIFFNESS_MIN_THETA_RAD};
+use crate::units::GRAVITY_MPS2;
 
 /// Crossings are located to a bracket narrower than this \[s\].
 pub const CROSSING_TOLERANCE_S: f64 = 1e-12;
@@ -151,7 +152,16 @@ impl<'a> Model<'a> {
                     } else {
                         (theta, omega)
                     };
-                    pd.gain_nm_per_rad * th_d + pd.damping_nms_per_rad * om_d
+                    // Reference posture (eq. M8): a lean towards the gravito-inertial
+                    // vertical, sensed with the same delay.
+                    let reference = if pd.lean_weight != 0.0 {
+                        let a_b_d =
+                            self.facing_sign * self.profile.accel_mps2(t - pd.delay_s, side);
+                        pd.lean_weight * (a_b_d / GRAVITY_MPS2).atan()
+                    } else {
+                        0.0
+                    };
+                    pd.gain_nm_per_rad * (th_d - reference) + pd.damping_nms_per_rad * om_d
                 }
                 Controller::Report(r) => r.gain_nm_per_rad(theta, omega) * theta,
             }

@@ -690,6 +690,7 @@ pub fn peer_case_scenario(c: &[f64; 20]) -> Scenario {
             damping_nms_per_rad: c[10],
             delay_s: c[11],
             onset_s: 0.0,
+            lean_weight: 0.0,
         }),
         criteria,
         profile: Profile::Trapezoid(Trapezoid {

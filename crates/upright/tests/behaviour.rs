@@ -259,3 +259,51 @@ fn presets_resolve_and_run() {
         assert!((passenger.com_height_m / passenger.stature_m - 0.575).abs() < 1e-3);
     }
 }
+
+/// The lean weight w moves the steady posture towards the gravito-inertial vertical:
+/// under a constant floor acceleration the settled θ solves
+/// M·g·L·sin θ − M·L·a_b·cos θ = K·θ + K_a·(θ − w·atan(a_b/g)) (eqs. M1, M8), and with
+/// w = 1 the centre of pressure moves far back towards the ankle compared with w = 0.
+#[test]
+fn lean_weight_settles_at_the_exact_equilibrium() {
+    let mut cop = Vec::new();
+    for w in [0.0, 0.5, 1.0] {
+        let mut s = Scenario::new(
+            upright::Passenger::male_50th(),
+            Profile::Step(upright::Step {
+                onset_s: 0.0,
+                accel_mps2: -0.6,
+                duration_s: None,
+            }),
+        );
+        s.ankle.max_torque_nm = None;
+        s.criteria = Criteria::new(&[]);
+        s.duration_s = 30.0;
+        let Controller::DelayedPd(pd) = &mut s.controller else {
+            panic!()
+        };
+        pd.lean_weight = w;
+        let (ka, k) = (pd.gain_nm_per_rad, s.ankle.passive_stiffness_nm_per_rad);
+        let body = upright::dynamics::Body::of(&s.passenger);
+        let a_b = -0.6;
+        let reference = w * (a_b / upright::units::GRAVITY_MPS2).atan();
+        let mut th: f64 = 0.0;
+        for _ in 0..60 {
+            let f = body.mgl_nm * th.sin()
+                - body.ml_kgm * a_b * th.cos()
+                - k * th
+                - ka * (th - reference);
+            let df = body.mgl_nm * th.cos() + body.ml_kgm * a_b * th.sin() - k - ka;
+            th -= f / df;
+        }
+        let tr = run(&s).trajectory.unwrap();
+        let settled = *tr.theta_rad.last().unwrap();
+        assert!(
+            (settled - th).abs() < 1e-9,
+            "w = {w}: settled {settled}, exact {th}"
+        );
+        cop.push(tr.cop_m.last().unwrap().abs());
+    }
+    assert!(cop[2] < 0.3 * cop[0], "w = 1 unloads the toe: {cop:?}");
+    assert!(cop[0] > cop[1] && cop[1] > cop[2], "{cop:?}");
+}

@@ -98,6 +98,7 @@ fn controller(mgl: f64, report: bool) -> impl Strategy<Value = Controller> {
                 damping_nms_per_rad: d * mgl,
                 delay_s,
                 onset_s,
+                lean_weight: 0.0,
             })
         });
     let rc = (0.0..0.4f64, 0.0..1e5f64, 0.0..1e5f64, 0.0..0.3f64).prop_map(|(r, kp, kh, h)| {
@@ -484,6 +485,7 @@ fn absurd_gain() -> Scenario {
         damping_nms_per_rad: 0.0,
         delay_s: 0.0,
         onset_s: 0.0,
+        lean_weight: 0.0,
     });
     s.criteria = Criteria::new(&[Criterion::Angle]);
     s.initial.theta_rad = 0.01;
