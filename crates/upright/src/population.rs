@@ -696,9 +696,11 @@ impl Person {
             heel_m: (1.0 - crate::ankle::TOE_SHARE_OF_FOOT) * foot,
             ..Ankle::default_for(&passenger)
         };
-        let onset_s = match &base.controller {
-            Controller::DelayedPd(pd) => pd.onset_s,
-            _ => 0.0,
+        // The base's delayed-PD onset and lean weight carry over; gains and delay
+        // are the passenger's own.
+        let (onset_s, lean_weight) = match &base.controller {
+            Controller::DelayedPd(pd) => (pd.onset_s, pd.lean_weight),
+            _ => (0.0, 0.0),
         };
         Scenario {
             passenger,
@@ -708,7 +710,7 @@ impl Person {
                 damping_nms_per_rad: self.damping_per_mgl_s * mgl,
                 delay_s: self.delay_s,
                 onset_s,
-                lean_weight: 0.0,
+                lean_weight,
             }),
             time_step_s: base.time_step_s.min(self.delay_s),
             criteria: base.criteria.clone(),
