@@ -33,7 +33,7 @@ pub enum Command {
     ///
     /// Example: upright sweep scenarios/default.toml --vary profile.peak_mps2=-1:-3:21 --vary controller.delay_s=0.08,0.1,0.15 --output sweep.csv --plot figs
     Sweep(SweepArgs),
-    /// Monte-Carlo passengers from the scenario's [population] (or the documented
+    /// Monte-Carlo passengers from the scenario's `[population]` (or the documented
     /// defaults): per-case rows and the share who lose balance, by group.
     ///
     /// Example: upright population scenarios/default.toml --n 100000 --seed 1 --output people.csv
@@ -90,7 +90,7 @@ pub struct SweepArgs {
 /// Arguments of `upright population`.
 #[derive(Debug, clap::Args)]
 pub struct PopulationArgs {
-    /// Base scenario file (TOML), with an optional [population] table; the built-in
+    /// Base scenario file (TOML), with an optional `[population]` table; the built-in
     /// default scenario and population when absent.
     pub scenario: Option<PathBuf>,
     /// Number of passengers. Example: --n 100000
