@@ -956,11 +956,9 @@ fn absurd_vary_grid_needs_yes() {
     assert!(started.elapsed().as_secs() < 10, "{:?}", started.elapsed());
 }
 
-/// KNOWN GAP (reported; the sweep code is not this module's): one `--vary` with a
-/// huge COUNT is expanded before the case count is checked, so a typo such as
-/// `:100000000` runs for minutes and takes gigabytes before it is refused.
+/// One `--vary` with a huge COUNT is refused before any value is built, so a typo
+/// such as `:100000000` is refused at once instead of taking minutes and gigabytes.
 #[test]
-#[ignore = "known gap: --vary values are materialised before the --yes check"]
 fn huge_vary_count_is_refused_at_once() {
     let started = std::time::Instant::now();
     refused(

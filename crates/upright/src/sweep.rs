@@ -128,7 +128,24 @@ fn split_list(raw: &str) -> Vec<&str> {
     out
 }
 
+/// Whether a `--vary` value list is a `START:END:COUNT` range.
+fn looks_like_range(raw: &str) -> bool {
+    raw.contains(':') && !raw.starts_with('"') && !raw.starts_with('[') && !raw.contains(',')
+}
+
 impl Axis {
+    /// How many values a `--vary` expression has, without building them (so a
+    /// mistyped `:100000000` is refused at once); `None` when it does not parse
+    /// ([`Axis::parse`] then says why).
+    pub fn value_count(text: &str) -> Option<u64> {
+        let raw = text.split_once('=')?.1.trim();
+        if looks_like_range(raw) {
+            parse_range(raw).ok().map(|(_, _, count)| count)
+        } else {
+            Some(split_list(raw).len() as u64)
+        }
+    }
+
     /// Parses a `--vary` expression. The key must be a scenario key (the error
     /// suggests the closest one); values are checked later, against the scenario.
     pub fn parse(text: &str) -> Result<Axis, FileError> {
@@ -154,11 +171,7 @@ impl Axis {
                 ),
             ));
         }
-        let looks_like_range = raw.contains(':')
-            && !raw.starts_with('"')
-            && !raw.starts_with('[')
-            && !raw.contains(',');
-        let values = if looks_like_range {
+        let values = if looks_like_range(raw) {
             let (start, end, count) =
                 parse_range(raw).map_err(|m| vary_error(text, m, VARY_FIX))?;
             (0..count)

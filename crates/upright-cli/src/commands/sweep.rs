@@ -268,6 +268,16 @@ impl Tally {
     }
 }
 
+/// Refuses more than [`LARGE_SWEEP_CASES`] cases unless `--yes` was given.
+fn check_case_count(n: u128, yes: bool) -> CliResult {
+    if n > LARGE_SWEEP_CASES as u128 && !yes {
+        return Err(CliError::Input(format!(
+            "the --vary grid has {n} cases, more than {LARGE_SWEEP_CASES}\n  fix: add --yes to run them all, or use fewer values"
+        )));
+    }
+    Ok(())
+}
+
 /// Parses the `--vary` flags.
 pub fn parse_axes(vary: &[String]) -> CliResult<Vec<Axis>> {
     vary.iter()
@@ -299,15 +309,18 @@ pub fn run(args: &SweepArgs) -> CliResult {
             "nothing to sweep\n  fix: add at least one --vary KEY=START:END:COUNT or --vary KEY=v1,v2 (e.g. --vary profile.peak_mps2=-1:-3:21)".into(),
         ));
     }
+    // Count before building anything: a typo like `:100000000` is refused at once.
+    let planned = args
+        .vary
+        .iter()
+        .map(|v| Axis::value_count(v).unwrap_or(1) as u128)
+        .product::<u128>();
+    check_case_count(planned, args.yes)?;
     let axes = parse_axes(&args.vary)?;
     let loaded = load_base(args.scenario.as_deref(), &args.run)?;
     let sweep = Sweep::new(&loaded, args.scenario.as_deref(), axes)?;
     let n = sweep.len();
-    if n > LARGE_SWEEP_CASES && !args.yes {
-        return Err(CliError::Input(format!(
-            "the --vary grid has {n} cases, more than {LARGE_SWEEP_CASES}\n  fix: add --yes to run them all, or use fewer values"
-        )));
-    }
+    check_case_count(n as u128, args.yes)?;
     let mut header = String::from("case");
     for a in sweep.axes() {
         header.push(',');
