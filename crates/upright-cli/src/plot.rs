@@ -255,6 +255,12 @@ impl<'a> Data<'a> {
                 color: PREDICTED,
                 dashed: false,
             }),
+            Outcome::Fell { time_s, .. } if time_s.is_finite() => markers.push(Marker {
+                t: Some(time_s),
+                text: format!("fell at {time_s:.3} s (no enabled criterion fired)"),
+                color: PREDICTED,
+                dashed: false,
+            }),
             _ => markers.push(Marker {
                 t: None,
                 text: format!("balanced: no foot-off within {:.2} s", self.end_s),

@@ -235,6 +235,19 @@ pub fn human(loaded: &LoadedScenario, r: &SimulationResult) -> String {
             }
             out += ".\n";
         }
+        Outcome::Fell { time_s, direction } => {
+            out += &format!(
+                "Lost balance {} at {:.3} s: the body {} before any enabled criterion fired. \
+                 Enable cop or angle to see when the foot lifts.\n",
+                direction.name(),
+                time_s,
+                if r.end_reason == upright::EndReason::Fell {
+                    "reached 90°"
+                } else {
+                    "unloaded the feet"
+                }
+            );
+        }
         Outcome::Balanced => {
             let closest = r
                 .criteria

@@ -19,6 +19,16 @@ pub enum Outcome {
         /// Direction of the loss, relative to the passenger's facing.
         direction: Direction,
     },
+    /// No enabled criterion fired, yet the run ended because the body reached 90°
+    /// ([`EndReason::Fell`]) or the feet were unloaded ([`EndReason::Unloaded`]): the
+    /// passenger certainly lost balance, the enabled criteria just cannot say when.
+    /// Only possible when neither `angle` nor `cop` is enabled (each fires before).
+    Fell {
+        /// When the run ended \[s\].
+        time_s: f64,
+        /// Direction of the fall.
+        direction: Direction,
+    },
 }
 
 impl Outcome {
@@ -32,6 +42,7 @@ impl Outcome {
                 criterion,
                 direction,
             } => (Some(time_s), Some(criterion.name()), Some(direction.name())),
+            Outcome::Fell { time_s, direction } => (Some(time_s), None, Some(direction.name())),
         }
     }
 
@@ -39,7 +50,7 @@ impl Outcome {
     pub fn foot_off_s(&self) -> Option<f64> {
         match self {
             Outcome::Balanced => None,
-            Outcome::LostBalance { time_s, .. } => Some(*time_s),
+            Outcome::LostBalance { time_s, .. } | Outcome::Fell { time_s, .. } => Some(*time_s),
         }
     }
 }

@@ -598,12 +598,20 @@ pub fn simulate_in(
         })
         .collect();
     let outcome = match foot_off {
-        None => Outcome::Balanced,
         Some((time_s, criterion, direction)) => Outcome::LostBalance {
             time_s,
             criterion,
             direction,
         },
+        None if matches!(end_reason, EndReason::Fell | EndReason::Unloaded) => Outcome::Fell {
+            time_s: t,
+            direction: if theta >= 0.0 {
+                Direction::Forward
+            } else {
+                Direction::Backward
+            },
+        },
+        None => Outcome::Balanced,
     };
     Ok(SimulationResult {
         outcome,

@@ -407,10 +407,11 @@ impl CaseResult {
         self.outcome.foot_off_s()
     }
 
-    /// Criterion and direction of the loss, if balance was lost.
+    /// Criterion and direction of the loss, if an enabled criterion fired
+    /// (`None` when balanced, and for a fall no criterion caught).
     pub fn loss(&self) -> Option<(Criterion, Direction)> {
         match self.outcome {
-            Outcome::Balanced => None,
+            Outcome::Balanced | Outcome::Fell { .. } => None,
             Outcome::LostBalance {
                 criterion,
                 direction,

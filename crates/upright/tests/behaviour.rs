@@ -307,3 +307,22 @@ fn lean_weight_settles_at_the_exact_equilibrium() {
     assert!(cop[2] < 0.3 * cop[0], "w = 1 unloads the toe: {cop:?}");
     assert!(cop[0] > cop[1] && cop[1] > cop[2], "{cop:?}");
 }
+
+/// A fall that no enabled criterion catches is still a loss of balance: with only
+/// the (unlimited) torque criterion a passive pendulum falls to 90°, and the outcome
+/// is `Fell` at that time, never `Balanced`.
+#[test]
+fn a_fall_no_criterion_catches_is_not_balanced() {
+    let (mut s, _) = reference::passive_fall();
+    s.criteria = Criteria::new(&[Criterion::Torque]);
+    let r = run(&s);
+    assert_eq!(r.end_reason, upright::EndReason::Fell);
+    match r.outcome {
+        Outcome::Fell { time_s, direction } => {
+            assert_eq!(time_s, r.end_s);
+            assert_eq!(direction, upright::Direction::Forward);
+        }
+        other => panic!("expected Fell, got {other:?}"),
+    }
+    assert_eq!(r.outcome.foot_off_s(), Some(r.end_s));
+}

@@ -164,7 +164,7 @@ fn braking_tips_forward_facing_passengers_forward() {
             Outcome::LostBalance { direction, .. } => {
                 assert_eq!(direction == upright::Direction::Forward, forward)
             }
-            Outcome::Balanced => panic!("hard braking must tip the passenger"),
+            other => panic!("hard braking must tip the passenger by a criterion: {other:?}"),
         }
     }
 }

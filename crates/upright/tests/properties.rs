@@ -428,11 +428,9 @@ proptest! {
         let b = simulate_in(&mut ws, &s, &options);
         match (a, b) {
             (Ok(a), Ok(b)) => {
-                let bits = |o: &Outcome| match *o {
-                    Outcome::Balanced => None,
-                    Outcome::LostBalance { time_s, criterion, direction } => {
-                        Some((time_s.to_bits(), criterion, direction))
-                    }
+                let bits = |o: &Outcome| {
+                    let (t, c, d) = o.parts();
+                    (t.map(f64::to_bits), c, d)
                 };
                 prop_assert_eq!(bits(&a.outcome), bits(&b.outcome));
                 prop_assert_eq!(a.end_s.to_bits(), b.end_s.to_bits());

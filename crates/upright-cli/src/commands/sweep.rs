@@ -25,7 +25,7 @@ use upright::sweep::{
     read_peer_cases, run_case, run_chunked_in, Axis, CaseError, CaseResult, Sweep, CHUNK_CASES,
     LARGE_SWEEP_CASES,
 };
-use upright::{Outcome, Workspace};
+use upright::Workspace;
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
@@ -197,19 +197,18 @@ pub(crate) fn outcome_fields(r: &Result<CaseResult, CaseError>) -> String {
     match r {
         Err(e) => format!("invalid,,,,,,,,,,,,,,,{}", field(e)),
         Ok(c) => {
-            let (outcome, t, crit, dir) = match c.outcome {
-                Outcome::Balanced => ("balanced", String::new(), "", ""),
-                Outcome::LostBalance {
-                    time_s,
-                    criterion,
-                    direction,
-                } => (
-                    "lost-balance",
-                    num(time_s),
-                    criterion.name(),
-                    direction.name(),
-                ),
+            // A fall no enabled criterion caught is a loss with an empty criterion.
+            let (time_s, crit, dir) = c.outcome.parts();
+            let outcome = if time_s.is_some() {
+                "lost-balance"
+            } else {
+                "balanced"
             };
+            let (t, crit, dir) = (
+                time_s.map(num).unwrap_or_default(),
+                crit.unwrap_or(""),
+                dir.unwrap_or(""),
+            );
             let p = &c.peaks;
             let end = serde_json::to_value(c.end_reason)
                 .ok()
@@ -390,17 +389,13 @@ fn run_peer_cases(args: &SweepArgs, cases: &Path, pool: &rayon::ThreadPool) -> C
         |ws: &mut Workspace, i| {
             let r = run_case(ws, &scenarios[i as usize]);
             let line = match &r {
-                Ok(c) => match c.outcome {
-                    Outcome::LostBalance {
-                        time_s,
-                        criterion,
-                        direction,
-                    } => format!(
+                Ok(c) => match c.outcome.parts() {
+                    (Some(time_s), crit, dir) => format!(
                         "{i},{time_s:.12},{},{}\n",
-                        criterion.name(),
-                        direction.name()
+                        crit.unwrap_or(""),
+                        dir.unwrap_or("")
                     ),
-                    Outcome::Balanced => format!("{i},,,\n"),
+                    (None, ..) => format!("{i},,,\n"),
                 },
                 Err(_) => format!("{i},,,\n"),
             };
