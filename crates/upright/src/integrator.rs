@@ -7,17 +7,20 @@
 
 use crate::profile::Side;
 
-/// One RK4 step of length `h` from `(θ0, ω0)` at `t0`, given `alpha0` = θ̈ at `t0⁺`.
+/// One RK4 step from `(θ0, ω0)` at `t0` to `t1`, given `alpha0` = θ̈ at `t0⁺`.
+/// The last stage is evaluated at exactly `t1` (not `t0 + h`, which can differ from
+/// it by an ulp), so a breakpoint at `t1` is sampled from its left side.
 ///
 /// `alpha(t, side, θ, ω)` returns θ̈ for a trial state at a stage time.
 #[inline]
 pub fn rk4_step(
     t0: f64,
-    h: f64,
+    t1: f64,
     (theta0, omega0): (f64, f64),
     alpha0: f64,
     mut alpha: impl FnMut(f64, Side, f64, f64) -> f64,
 ) -> (f64, f64) {
+    let h = t1 - t0;
     let half = 0.5 * h;
     let tm = t0 + half;
     let (k1t, k1w) = (omega0, alpha0);
@@ -31,7 +34,7 @@ pub fn rk4_step(
     };
     let (k4t, k4w) = {
         let (th, om) = (theta0 + h * k3t, omega0 + h * k3w);
-        (om, alpha(t0 + h, Side::Left, th, om))
+        (om, alpha(t1, Side::Left, th, om))
     };
     let sixth = h / 6.0;
     (

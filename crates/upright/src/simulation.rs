@@ -442,14 +442,13 @@ pub fn simulate_in(
         if on_grid {
             grid += 1;
         }
-        let h = t1 - t;
         let start = *history
             .nodes()
             .last()
             .expect("history starts with the initial state");
         let (th1, om1) = rk4_step(
             t,
-            h,
+            t1,
             (theta, omega),
             obs.alpha_radps2,
             |tt, side, th, om| model.alpha(tt, side, th, om, history),
