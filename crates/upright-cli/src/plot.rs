@@ -487,8 +487,8 @@ pub(crate) fn tick_label(v: f64, decimals: usize) -> String {
     }
 }
 
-/// A chart with a light grid and labelled axes.
-fn axes<'a, DB: DrawingBackend>(
+/// A chart with a light grid and labelled axes (also used by the sweep figures).
+pub(crate) fn axes<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     x: (f64, f64),
     y: (f64, f64),
@@ -580,8 +580,8 @@ type PxRect = ((i32, i32), (i32, i32));
 
 /// A chart that remembers what it has drawn where, so that the legend can go where
 /// it hides the least.
-struct Plot<'a, DB: DrawingBackend> {
-    chart: Chart<'a, DB>,
+pub(crate) struct Plot<'a, DB: DrawingBackend> {
+    pub(crate) chart: Chart<'a, DB>,
     /// Pixels on drawn lines.
     covered: Vec<(i32, i32)>,
     /// Boxes of drawn texts.

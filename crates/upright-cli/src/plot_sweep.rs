@@ -8,8 +8,8 @@
 
 use crate::atomic::render_atomic;
 use crate::plot::{
-    ensure_font, header, text_style, tick_decimals, tick_label, PlotResult, BLUE_, GREEN_, GRID,
-    GRID_LIGHT, MARGIN_PX, MARGIN_RIGHT_PX, ORANGE_, PREDICTED, SIZE, TEXT, X_LABEL_AREA_PX,
+    axes, ensure_font, header, text_style, tick_decimals, tick_label, PlotResult, BLUE_, GREEN_,
+    GRID, GRID_LIGHT, MARGIN_PX, MARGIN_RIGHT_PX, ORANGE_, PREDICTED, SIZE, TEXT, X_LABEL_AREA_PX,
     Y_LABEL_AREA_PX,
 };
 use anyhow::{Context, Result};
@@ -289,30 +289,15 @@ impl Draw for Curves<'_> {
             .fold(0.0, f64::max)
             .max(0.1)
             * 1.1;
-        let mut chart = ChartBuilder::on(&area)
-            .margin(MARGIN_PX)
-            .margin_right(MARGIN_RIGHT_PX)
-            .x_label_area_size(X_LABEL_AREA_PX)
-            .y_label_area_size(Y_LABEL_AREA_PX)
-            .build_cartesian_2d(x0..x1, 0.0..y1)
-            .plot("the axes")?;
-        let (dx, dy) = (tick_decimals((x0, x1)), tick_decimals((0.0, y1)));
-        let fx = move |v: &f64| tick_label(*v, dx);
-        let fy = move |v: &f64| tick_label(*v, dy);
-        chart
-            .configure_mesh()
-            .x_desc("jerk [m/s³]")
-            .y_desc("largest safe peak |a| [m/s²]")
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fy)
-            .label_style(text_style(14, TEXT))
-            .axis_desc_style(text_style(16, TEXT))
-            .bold_line_style(GRID)
-            .light_line_style(GRID_LIGHT)
-            .x_labels(10)
-            .y_labels(8)
-            .draw()
-            .plot("the axes")?;
+        let mut chart = axes(
+            &area,
+            (x0, x1),
+            (0.0, y1),
+            "jerk [m/s³]",
+            X_LABEL_AREA_PX,
+            "largest safe peak |a| [m/s²]",
+        )?
+        .chart;
         let series = [
             ("braking", "forward", PREDICTED),
             ("braking", "backward", ORANGE_),
