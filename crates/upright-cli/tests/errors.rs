@@ -109,3 +109,21 @@ fn failing_run_leaves_an_existing_output_untouched() {
         "no temporary file is left behind"
     );
 }
+
+/// A real key of another kind (a report-controller key under delayed PD) says which
+/// kind to change, instead of suggesting the key itself.
+#[test]
+fn key_of_another_kind_says_to_change_the_kind() {
+    let err = stderr_of(
+        upright().args(["simulate", "--set", "controller.reaction_time_s=0.3"]),
+        2,
+    );
+    assert!(
+        err.contains("is not a key of") && err.contains("controller.kind"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("did you mean `controller.reaction_time_s`"),
+        "{err}"
+    );
+}

@@ -98,3 +98,22 @@ fn plot_writes_ten_figures() {
         }
     }
 }
+
+/// A profile preset takes trapezoid keys as overrides (the help text's own example):
+/// the same answer as writing the modified trapezoid out in full.
+#[test]
+fn preset_profile_values_can_be_overridden() {
+    let a = json(&["simulate", "--json", "--set", "profile.peak_mps2=-2.0"]);
+    let b = json(&[
+        "simulate",
+        "--json",
+        "--set",
+        "profile={kind=\"trapezoid\", onset_s=0.5, jerk_mps3=9.3, peak_mps2=-2.0, hold_s=2.0}",
+    ]);
+    assert_eq!(a["foot_off_s"], b["foot_off_s"]);
+    assert!(
+        a["profile"].as_str().unwrap().contains("modified"),
+        "{}",
+        a["profile"]
+    );
+}

@@ -406,6 +406,15 @@ const TRAPEZOID_KEYS: &[&str] = &["kind", "onset_s", "jerk_mps3", "peak_mps2", "
 const STEP_KEYS: &[&str] = &["kind", "onset_s", "accel_mps2", "duration_s"];
 const SAMPLES_KEYS: &[&str] = &["kind", "time_s", "accel_mps2", "csv"];
 const PRESET_KEYS: &[&str] = &["kind", "name"];
+/// A profile preset also takes the trapezoid's keys, to override its values.
+const PRESET_OVERRIDE_KEYS: &[&str] = &[
+    "kind",
+    "name",
+    "onset_s",
+    "jerk_mps3",
+    "peak_mps2",
+    "hold_s",
+];
 const INITIAL_KEYS: &[&str] = &["theta_rad", "omega_radps"];
 
 /// Every key of the format, dotted, for "did you mean" across sections.
@@ -498,8 +507,21 @@ impl<'a> Section<'a> {
                 continue;
             }
             let dotted = self.key(k);
-            let local = did_you_mean(k, known.iter().copied()).map(|s| self.key(s));
             let anywhere = all_keys();
+            if anywhere.contains(&dotted) {
+                // A real key, but not of this kind (e.g. a report-controller key under
+                // kind = "delayed-pd"): say so rather than suggest the key itself.
+                return Err(self.ctx.err(
+                    &dotted,
+                    format!("`{dotted}` is not a key of {what}"),
+                    &format!(
+                        "change `{}.kind` to the kind it belongs to, or remove it; the keys of {what} are: {}",
+                        self.path,
+                        known.join(", ")
+                    ),
+                ));
+            }
+            let local = did_you_mean(k, known.iter().copied()).map(|s| self.key(s));
             let hint = local.or_else(|| {
                 did_you_mean(&dotted, anywhere.iter().map(String::as_str)).map(str::to_string)
             });
@@ -969,7 +991,9 @@ fn resolve_profile(
             }
         }
         "preset" => {
-            s.check_keys(PRESET_KEYS, "[profile] with kind = \"preset\"")?;
+            // A preset's trapezoid values may be overridden key by key, as a passenger
+            // preset's may: `--set profile.peak_mps2=-2.0` on a preset profile.
+            s.check_keys(PRESET_OVERRIDE_KEYS, "[profile] with kind = \"preset\"")?;
             let name = s.str("name")?.ok_or_else(|| {
                 s.err(
                     "name",
@@ -991,7 +1015,22 @@ fn resolve_profile(
                     ),
                 )
             })?;
-            Ok((p.profile(), format!("preset {}", p.name)))
+            let base = &p.pulse;
+            let t = Trapezoid {
+                onset_s: s.f64("onset_s")?.unwrap_or(base.onset_s),
+                jerk_mps3: s.f64("jerk_mps3")?.unwrap_or(base.jerk_mps3),
+                peak_mps2: s.f64("peak_mps2")?.unwrap_or(base.peak_mps2),
+                hold_s: s.f64("hold_s")?.unwrap_or(base.hold_s),
+            };
+            let label = if t == *base {
+                format!("preset {}", p.name)
+            } else {
+                format!(
+                    "preset {} modified: trapezoid {} m/s² at {} m/s³, held {} s from {} s",
+                    p.name, t.peak_mps2, t.jerk_mps3, t.hold_s, t.onset_s
+                )
+            };
+            Ok((Profile::Trapezoid(t), label))
         }
         other => {
             let hint = did_you_mean(other, ["trapezoid", "samples", "step", "preset"])
