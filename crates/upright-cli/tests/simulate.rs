@@ -117,3 +117,13 @@ fn preset_profile_values_can_be_overridden() {
         a["profile"]
     );
 }
+
+/// `--set preset=NAME` without a file runs that preset, exactly as the preset's file.
+#[test]
+fn set_preset_without_a_file_runs_that_preset() {
+    let a = json(&["simulate", "--json", "--set", "preset=report-2021-low-back"]);
+    let b = json(&["simulate", "--json", "scenarios/report-2021-low-back.toml"]);
+    assert_eq!(a["peak_theta_deg"], b["peak_theta_deg"]);
+    assert_eq!(a["passenger"]["facing"], "backward");
+    assert_eq!(a["scenario"], "report-2021-low-back");
+}

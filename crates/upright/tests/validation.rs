@@ -129,3 +129,15 @@ fn extreme_parameters_give_an_outcome_not_nan() {
         Err(e) => panic!("{e}"),
     }
 }
+
+/// An empty scenario file is exactly the built-in default scenario, so the command
+/// line can start from "" and `--set preset=NAME` starts from that preset alone.
+#[test]
+fn empty_scenario_is_the_default_scenario() {
+    use upright::scenario_file::load_str;
+    use upright::scenario_presets::ScenarioPreset;
+    let empty = load_str("", None, &[]).unwrap();
+    let default = load_str(ScenarioPreset::find("default").unwrap().toml, None, &[]).unwrap();
+    assert_eq!(empty.scenario, default.scenario);
+    assert_eq!(empty.scenario, Scenario::builtin_default());
+}

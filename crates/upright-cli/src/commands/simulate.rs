@@ -36,11 +36,10 @@ pub fn load(
     }
     let loaded = match scenario {
         Some(path) => load_file(path, &overrides)?,
-        None => {
-            let default =
-                upright::scenario_presets::ScenarioPreset::find("default").expect("built-in");
-            load_str(default.toml, None, &overrides)?
-        }
+        // No file: the built-in default *as a preset*, so `--set profile.name=…`
+        // edits the default's profile and `--set preset=NAME` replaces the preset
+        // (instead of having the default's keys laid over it).
+        None => load_str("preset = \"default\"\n", None, &overrides)?,
     };
     Ok(loaded)
 }
