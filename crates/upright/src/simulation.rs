@@ -556,10 +556,29 @@ pub fn simulate_in(
         obs = if at_bp {
             let o = model.observe(t1, Side::Right, th1, om1, history);
             history.last_mut().alpha_right = o.alpha_radps2;
+            let was_balanced = foot_off.is_none();
             for (k, &c) in enabled.iter().enumerate() {
                 sig[k] = model.signals(c, th1, &o);
+                // A jump at the breakpoint can push a signal past zero at t1⁺ itself
+                // (and it may fall back within the next step): it fires here.
+                let (f, b) = sig[k];
+                if crossings[c.index()].is_none() && (f >= 0.0 || b >= 0.0) {
+                    let direction = if f >= 0.0 {
+                        Direction::Forward
+                    } else {
+                        Direction::Backward
+                    };
+                    crossings[c.index()] = Some(Crossing {
+                        time_s: t1,
+                        direction,
+                    });
+                    crossed += 1;
+                    if foot_off.is_none() {
+                        foot_off = Some((t1, c, direction));
+                    }
+                }
             }
-            if foot_off.is_none() {
+            if was_balanced {
                 tracker.include(t1, th1, &o);
             }
             o

@@ -326,3 +326,26 @@ fn a_fall_no_criterion_catches_is_not_balanced() {
     }
     assert_eq!(r.outcome.foot_off_s(), Some(r.end_s));
 }
+
+/// A signal that passes zero only in the right limit at a breakpoint is caught
+/// there: a jump to +0.6 m/s² at 0.5 s moves the XCoM (which contains −a_b/ω₀²)
+/// behind the heel at once, and the ramp back to 0 by 0.501 s brings it inside again
+/// before the step ends. Without the right-limit check this crossing was missed.
+#[test]
+fn a_crossing_in_a_breakpoints_right_limit_is_caught() {
+    let mut s = reference::delayed_pd_braking();
+    s.profile = Profile::Samples(Samples {
+        time_s: vec![0.5, 0.501],
+        accel_mps2: vec![0.6, 0.0],
+    });
+    s.criteria = Criteria::new(&[Criterion::Xcom]);
+    let r = run(&s);
+    assert_eq!(
+        r.outcome,
+        Outcome::LostBalance {
+            time_s: 0.5,
+            criterion: Criterion::Xcom,
+            direction: upright::Direction::Backward
+        }
+    );
+}
