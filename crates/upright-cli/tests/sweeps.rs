@@ -196,7 +196,7 @@ fn envelope_has_four_curves_per_jerk() {
     let l = lines(&out);
     assert_eq!(
         l[0],
-        "jerk_mps3,motion,facing,max_peak_mps2,unsafe_peak_mps2,share_balanced,simulations"
+        "jerk_mps3,motion,facing,max_peak_mps2,unsafe_peak_mps2,share_balanced,simulations,error"
     );
     assert_eq!(l.len(), 9, "{out}");
     assert!(l[1].starts_with("2,braking,forward,"));

@@ -51,7 +51,7 @@ impl Motion {
 }
 
 /// One point of an envelope curve.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct EnvelopePoint {
     /// Jerk \[m/s³\].
     pub jerk_mps3: f64,
@@ -67,6 +67,9 @@ pub struct EnvelopePoint {
     pub share_balanced: f64,
     /// Simulations run for this point.
     pub simulations: u64,
+    /// Why the point could not be found: a case that could not be simulated (its
+    /// message). The bracket then holds what was found before it.
+    pub error: Option<String>,
 }
 
 /// Who must keep balance.
@@ -150,35 +153,42 @@ pub fn pulse_scenario(
 }
 
 /// Whether the subjects keep balance at this pulse; returns (ok, share balanced,
-/// simulations).
+/// simulations), or the first case's error if any case could not be simulated (an
+/// error is never counted as "lost balance").
 fn holds(
     spec: &EnvelopeSpec,
     subjects: &Subjects,
     jerk: f64,
     peak: f64,
     facing: Facing,
-) -> (bool, f64, u64) {
+) -> Result<(bool, f64, u64), String> {
     let balanced =
-        |ws: &mut Workspace, s: &Scenario| run_case(ws, s).is_ok_and(|r| r.foot_off_s().is_none());
+        |ws: &mut Workspace, s: &Scenario| run_case(ws, s).map(|r| r.foot_off_s().is_none());
     match subjects {
         Subjects::One => {
             let s = pulse_scenario(spec, &spec.base, jerk, peak, facing);
-            let ok = balanced(&mut Workspace::default(), &s);
-            (ok, if ok { 1.0 } else { 0.0 }, 1)
+            let ok = balanced(&mut Workspace::default(), &s)?;
+            Ok((ok, if ok { 1.0 } else { 0.0 }, 1))
         }
         Subjects::Sample { people, share } => {
-            let kept: u64 = people
+            let results: Vec<Result<bool, String>> = people
                 .par_iter()
                 .map_init(Workspace::default, |ws, p| {
-                    let s = pulse_scenario(spec, &p.scenario(&spec.base), jerk, peak, facing);
-                    u64::from(balanced(ws, &s))
+                    balanced(
+                        ws,
+                        &pulse_scenario(spec, &p.scenario(&spec.base), jerk, peak, facing),
+                    )
                 })
-                .sum();
+                .collect();
+            let mut kept = 0u64;
+            for r in results {
+                kept += u64::from(r?);
+            }
             let n = people.len() as u64;
             let f = kept as f64 / n.max(1) as f64;
             // Integer comparison: kept ≥ ⌈share·n⌉, no rounding surprises.
             let needed = (share * n as f64 - 1e-9).ceil().max(0.0) as u64;
-            (kept >= needed, f, n)
+            Ok((kept >= needed, f, n))
         }
     }
 }
@@ -193,25 +203,34 @@ pub fn bisect(
 ) -> EnvelopePoint {
     let sign = motion.sign();
     let mut sims = 0;
-    let point = |lo: f64, hi: Option<f64>, share: f64, sims: u64| EnvelopePoint {
-        jerk_mps3: jerk,
-        motion,
-        facing,
-        max_peak_mps2: lo,
-        unsafe_peak_mps2: hi,
-        share_balanced: share,
-        simulations: sims,
+    let point =
+        |lo: f64, hi: Option<f64>, share: f64, sims: u64, error: Option<String>| EnvelopePoint {
+            jerk_mps3: jerk,
+            motion,
+            facing,
+            max_peak_mps2: lo,
+            unsafe_peak_mps2: hi,
+            share_balanced: share,
+            simulations: sims,
+            error,
+        };
+    let (ok_hi, share_hi, n) = match holds(spec, subjects, jerk, sign * spec.max_peak_mps2, facing)
+    {
+        Ok(x) => x,
+        Err(e) => return point(0.0, None, f64::NAN, sims, Some(e)),
     };
-    let (ok_hi, share_hi, n) = holds(spec, subjects, jerk, sign * spec.max_peak_mps2, facing);
     sims += n;
     if ok_hi {
-        return point(spec.max_peak_mps2, None, share_hi, sims);
+        return point(spec.max_peak_mps2, None, share_hi, sims, None);
     }
     let (mut lo, mut hi) = (0.0, spec.max_peak_mps2);
     let mut share_lo = f64::NAN;
     while hi - lo > PEAK_TOLERANCE_MPS2 {
         let mid = 0.5 * (lo + hi);
-        let (ok, share, n) = holds(spec, subjects, jerk, sign * mid, facing);
+        let (ok, share, n) = match holds(spec, subjects, jerk, sign * mid, facing) {
+            Ok(x) => x,
+            Err(e) => return point(lo, Some(hi), share_lo, sims, Some(e)),
+        };
         sims += n;
         if ok {
             lo = mid;
@@ -221,11 +240,20 @@ pub fn bisect(
         }
     }
     if share_lo.is_nan() {
-        let (_, share, n) = holds(spec, subjects, jerk, sign * lo, facing);
+        // No peak above 0 held: check 0 itself (no pulse at all).
+        let (ok, share, n) = match holds(spec, subjects, jerk, 0.0, facing) {
+            Ok(x) => x,
+            Err(e) => return point(0.0, Some(hi), f64::NAN, sims, Some(e)),
+        };
         sims += n;
         share_lo = share;
+        if !ok {
+            // Balance is lost even without a pulse (e.g. a tilted initial state):
+            // unsafe at every peak, said as the smallest unsafe peak being 0.
+            return point(0.0, Some(0.0), share, sims, None);
+        }
     }
-    point(lo, Some(hi), share_lo, sims)
+    point(lo, Some(hi), share_lo, sims, None)
 }
 
 /// Every point: for each jerk, braking and acceleration, facing forward and

@@ -424,6 +424,22 @@ share = 1
         }
     }
 
+    /// When balance is lost even without a pulse (a passenger started tilted 0.3 rad),
+    /// the point says "unsafe from 0" instead of calling a peak of 0 safe.
+    #[test]
+    fn a_loss_without_any_pulse_is_unsafe_from_zero() {
+        let mut spec = spec();
+        spec.base.initial.theta_rad = 0.3;
+        let p = bisect(&spec, &Subjects::One, 2.0, Motion::Braking, Facing::Forward);
+        assert_eq!(
+            (p.max_peak_mps2, p.unsafe_peak_mps2),
+            (0.0, Some(0.0)),
+            "{p:?}"
+        );
+        assert_eq!(p.share_balanced, 0.0);
+        assert!(p.error.is_none());
+    }
+
     /// The bisection's answer holds when simulated directly, and 0.01 m/s² more fails.
     #[test]
     fn bisection_is_accurate_to_a_hundredth() {

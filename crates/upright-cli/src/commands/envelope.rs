@@ -14,24 +14,40 @@ use upright::envelope::{check, envelope, EnvelopePoint, EnvelopeSpec, Subjects};
 use upright::scenario_file::resolve_table;
 use upright::sweep::{expand_profile_preset, grid_value, parse_range};
 
-/// The envelope as CSV.
+/// The envelope as CSV. `error` holds the message of a case that could not be
+/// simulated (the point is then incomplete); `unsafe_peak_mps2 = 0` means balance is
+/// lost even without a pulse.
 pub fn envelope_csv(points: &[EnvelopePoint]) -> String {
     let mut out = String::from(
-        "jerk_mps3,motion,facing,max_peak_mps2,unsafe_peak_mps2,share_balanced,simulations\n",
+        "jerk_mps3,motion,facing,max_peak_mps2,unsafe_peak_mps2,share_balanced,simulations,error\n",
     );
     for p in points {
         out.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{}\n",
             num(p.jerk_mps3),
             p.motion.name(),
             p.facing.name(),
             num(p.max_peak_mps2),
             p.unsafe_peak_mps2.map(num).unwrap_or_default(),
-            num(p.share_balanced),
-            p.simulations
+            if p.share_balanced.is_finite() {
+                num(p.share_balanced)
+            } else {
+                String::new()
+            },
+            p.simulations,
+            p.error.as_deref().map(csv_field).unwrap_or_default()
         ));
     }
     out
+}
+
+/// A CSV field: quoted, with quotes doubled, when it holds a comma, quote or newline.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
 }
 
 /// Runs the command.
@@ -95,6 +111,23 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
         started.elapsed().as_secs_f64(),
         pool.current_num_threads()
     );
+    for p in &points {
+        let what = format!(
+            "jerk {} m/s³, {}, facing {}",
+            p.jerk_mps3,
+            p.motion.name(),
+            p.facing.name()
+        );
+        if let Some(e) = &p.error {
+            eprintln!(
+                "warning: {what}: a case could not be simulated, the point is incomplete: {e}"
+            );
+        } else if p.unsafe_peak_mps2 == Some(0.0) {
+            eprintln!(
+                "warning: {what}: balance is lost even without a pulse (check the initial state)"
+            );
+        }
+    }
     let csv = envelope_csv(&points);
     match &args.run.output {
         Some(path) => write_atomic(path, csv.as_bytes())
