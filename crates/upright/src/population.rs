@@ -741,13 +741,15 @@ pub const Z_95: f64 = 1.959_963_984_540_054;
 /// Resolution of the foot-off quantiles \[s\]: times are counted in bins this wide.
 pub const QUANTILE_BIN_S: f64 = 1e-4;
 
-/// Counts of one group, with a histogram of foot-off times (flat memory).
+/// Counts of one group, with a histogram of foot-off times. The histogram is sparse
+/// (only occupied bins are stored), so memory grows with the number of distinct
+/// 0.1 ms bins hit, at most the number of passengers, never with the foot-off time.
 #[derive(Debug, Clone, Default)]
 struct Counts {
     n: u64,
     lost: u64,
     invalid: u64,
-    bins: Vec<u64>,
+    bins: std::collections::BTreeMap<u64, u64>,
 }
 
 impl Counts {
@@ -758,11 +760,8 @@ impl Counts {
             Some(None) => {}
             Some(Some(t)) => {
                 self.lost += 1;
-                let b = (t.max(0.0) / QUANTILE_BIN_S) as usize;
-                if b >= self.bins.len() {
-                    self.bins.resize(b + 1, 0);
-                }
-                self.bins[b] += 1;
+                let b = (t.max(0.0) / QUANTILE_BIN_S) as u64;
+                *self.bins.entry(b).or_insert(0) += 1;
             }
         }
     }
@@ -773,7 +772,7 @@ impl Counts {
         }
         let target = ((q * self.lost as f64).ceil() as u64).clamp(1, self.lost);
         let mut acc = 0;
-        for (b, &c) in self.bins.iter().enumerate() {
+        for (&b, &c) in &self.bins {
             acc += c;
             if acc >= target {
                 return Some((b as f64 + 0.5) * QUANTILE_BIN_S);
