@@ -419,6 +419,8 @@ pub fn simulate_in(
     let mut grid = 0usize;
     let mut next_bp = 0usize;
     let mut end_reason = EndReason::Duration;
+    // When the body reached 90° or the feet unloaded (located), if the run ended so.
+    let mut fell_s = f64::NAN;
 
     'run: while t < duration {
         if foot_off.is_some() && options.stop == StopRule::FootOff {
@@ -591,12 +593,33 @@ pub fn simulate_in(
         t = t1;
         theta = th1;
         omega = om1;
-        if theta.abs() >= std::f64::consts::FRAC_PI_2 {
+        // The run ends when the body reaches 90° or the feet unload; the instant is
+        // located inside the step like a criterion's, for `Outcome::Fell`.
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        if theta.abs() >= half_pi {
             end_reason = EndReason::Fell;
+            fell_s = locate_crossing(
+                |tau| history::interpolate(&start, &end, tau).0.abs() - half_pi,
+                start.t,
+                start.theta.abs() - half_pi,
+                t1,
+                th1.abs() - half_pi,
+                CROSSING_TOLERANCE_S,
+            );
             break 'run;
         }
         if obs.fz_n <= 0.0 {
             end_reason = EndReason::Unloaded;
+            let mut unloading = |tau: f64| {
+                let (th, om) = history::interpolate(&start, &end, tau);
+                -model.observe(tau, Side::Right, th, om, history).fz_n
+            };
+            let g0 = unloading(start.t);
+            fell_s = if g0 >= 0.0 {
+                start.t
+            } else {
+                locate_crossing(unloading, start.t, g0, t1, -obs.fz_n, CROSSING_TOLERANCE_S)
+            };
             break 'run;
         }
     }
@@ -622,7 +645,7 @@ pub fn simulate_in(
             direction,
         },
         None if matches!(end_reason, EndReason::Fell | EndReason::Unloaded) => Outcome::Fell {
-            time_s: t,
+            time_s: fell_s,
             direction: if theta >= 0.0 {
                 Direction::Forward
             } else {
