@@ -496,6 +496,22 @@ pub(crate) fn axes<'a, DB: DrawingBackend>(
     x_label_area: u32,
     y_desc: &str,
 ) -> Result<Plot<'a, DB>> {
+    let dx = tick_decimals(x);
+    axes_labelled(area, x, y, x_desc, x_label_area, y_desc, &move |v: &f64| {
+        tick_label(*v, dx)
+    })
+}
+
+/// [`axes`] with the x tick labels given by `x_label` (e.g. category names).
+pub(crate) fn axes_labelled<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    x: (f64, f64),
+    y: (f64, f64),
+    x_desc: &str,
+    x_label_area: u32,
+    y_desc: &str,
+    x_label: &dyn Fn(&f64) -> String,
+) -> Result<Plot<'a, DB>> {
     let mut chart = ChartBuilder::on(area)
         .margin(MARGIN_PX)
         .margin_right(MARGIN_RIGHT_PX)
@@ -503,14 +519,13 @@ pub(crate) fn axes<'a, DB: DrawingBackend>(
         .y_label_area_size(Y_LABEL_AREA_PX)
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .plot("the axes")?;
-    let (dx, dy) = (tick_decimals(x), tick_decimals(y));
-    let fx = move |v: &f64| tick_label(*v, dx);
+    let dy = tick_decimals(y);
     let fy = move |v: &f64| tick_label(*v, dy);
     chart
         .configure_mesh()
         .x_desc(x_desc)
         .y_desc(y_desc)
-        .x_label_formatter(&fx)
+        .x_label_formatter(x_label)
         .y_label_formatter(&fy)
         .label_style(text_style(14, TEXT))
         .axis_desc_style(text_style(16, TEXT))

@@ -8,9 +8,9 @@
 
 use crate::atomic::render_atomic;
 use crate::plot::{
-    axes, ensure_font, header, text_style, tick_decimals, tick_label, PlotResult, BLUE_, GREEN_,
-    GRID, GRID_LIGHT, MARGIN_PX, MARGIN_RIGHT_PX, ORANGE_, PREDICTED, SIZE, TEXT, X_LABEL_AREA_PX,
-    Y_LABEL_AREA_PX,
+    axes, axes_labelled, ensure_font, header, text_style, tick_decimals, tick_label, PlotResult,
+    BLUE_, GREEN_, GRID, GRID_LIGHT, MARGIN_PX, MARGIN_RIGHT_PX, ORANGE_, PREDICTED, SIZE, TEXT,
+    X_LABEL_AREA_PX, Y_LABEL_AREA_PX,
 };
 use anyhow::{Context, Result};
 use plotters::coord::Shift;
@@ -352,4 +352,118 @@ pub fn write_envelope(
         points,
     };
     write(dir, &format!("{stem}-envelope"), &c)
+}
+
+/// The population figure: per group, the foot-off time quantiles as a box (whiskers
+/// 5–95 %, box 25–75 %, line at the median) and the share who lose balance with its
+/// 95 % interval.
+struct PopulationFigure<'a> {
+    title: String,
+    subtitle: String,
+    lines: &'a [upright::population::GroupSummary],
+}
+
+impl Draw for PopulationFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let area = header(root, &self.title, &self.subtitle)?;
+        let n = self.lines.len().max(1);
+        let t_max = self
+            .lines
+            .iter()
+            .filter_map(|l| l.foot_off_quantiles_s[4])
+            .fold(0.0, f64::max);
+        // Room above the boxes for the labels.
+        let y1 = if t_max > 0.0 { t_max * 1.35 } else { 1.0 };
+        let x = (-0.5, n as f64 - 0.5);
+        let names: Vec<&str> = self.lines.iter().map(|l| l.group.as_str()).collect();
+        let name_of = |v: &f64| {
+            let i = v.round();
+            let exact = (v - i).abs() < 1e-9 && i >= 0.0 && (i as usize) < names.len();
+            if exact {
+                names[i as usize].to_string()
+            } else {
+                String::new()
+            }
+        };
+        let mut chart = axes_labelled(
+            &area,
+            x,
+            (0.0, y1),
+            "group",
+            X_LABEL_AREA_PX,
+            "foot-off time [s]",
+            &name_of,
+        )?
+        .chart;
+        let half = 0.25;
+        for (i, l) in self.lines.iter().enumerate() {
+            let xi = i as f64;
+            let colour = if l.group == "all" { GREEN_ } else { BLUE_ };
+            if let [Some(q05), Some(q25), Some(q50), Some(q75), Some(q95)] = l.foot_off_quantiles_s
+            {
+                let line = ShapeStyle::from(colour).stroke_width(2);
+                chart
+                    .draw_series([
+                        PathElement::new(vec![(xi, q05), (xi, q25)], line),
+                        PathElement::new(vec![(xi, q75), (xi, q95)], line),
+                        PathElement::new(
+                            vec![(xi - half / 2.0, q05), (xi + half / 2.0, q05)],
+                            line,
+                        ),
+                        PathElement::new(
+                            vec![(xi - half / 2.0, q95), (xi + half / 2.0, q95)],
+                            line,
+                        ),
+                        PathElement::new(
+                            vec![(xi - half, q50), (xi + half, q50)],
+                            ShapeStyle::from(PREDICTED).stroke_width(3),
+                        ),
+                    ])
+                    .plot("the whiskers")?;
+                chart
+                    .draw_series([Rectangle::new([(xi - half, q25), (xi + half, q75)], line)])
+                    .plot("a box")?;
+            }
+            let labels = [
+                (
+                    format!(
+                        "lost {:.1} % ({:.1}–{:.1})",
+                        100.0 * l.share_lost,
+                        100.0 * l.ci_95.0,
+                        100.0 * l.ci_95.1
+                    ),
+                    0.95,
+                ),
+                (format!("n = {}", l.n), 0.89),
+            ];
+            for (text, at) in labels {
+                chart
+                    .draw_series([Text::new(
+                        text,
+                        (xi, y1 * at),
+                        text_style(13, TEXT).pos(plotters::style::text_anchor::Pos::new(
+                            plotters::style::text_anchor::HPos::Center,
+                            plotters::style::text_anchor::VPos::Center,
+                        )),
+                    )])
+                    .plot("a label")?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The population figure, `<stem>-population.svg/.png`.
+pub fn write_population(
+    dir: &Path,
+    stem: &str,
+    subtitle: &str,
+    lines: &[upright::population::GroupSummary],
+) -> Result<Vec<PathBuf>> {
+    let f = PopulationFigure {
+        title: format!("Who loses balance: {stem}"),
+        subtitle: subtitle.to_string(),
+        lines,
+    };
+    write(dir, &format!("{stem}-population"), &f)
 }

@@ -233,3 +233,25 @@ fn population_envelope_runs() {
     );
     assert_eq!(lines(&out).len(), 5, "{out}");
 }
+
+/// `population --plot` writes its figure (SVG and PNG) and says so.
+#[test]
+fn population_plot_writes_its_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rows.csv");
+    let err = crate::stderr_of(
+        crate::upright()
+            .args(["population", "--n", "40", "--seed", "3", "--output"])
+            .arg(&out)
+            .arg("--plot")
+            .arg(dir.path()),
+        0,
+    );
+    assert!(err.contains("wrote 2 figures"), "{err}");
+    for ext in ["svg", "png"] {
+        assert!(dir
+            .path()
+            .join(format!("default-population.{ext}"))
+            .exists());
+    }
+}

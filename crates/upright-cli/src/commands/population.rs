@@ -139,8 +139,14 @@ pub fn run(args: &PopulationArgs) -> CliResult {
             .with_context(|| format!("writing {}", path.display()))?;
     }
     exit_if_interrupted(&streamed, args.n, args.run.output.as_deref());
-    if args.run.plot.is_some() {
-        eprintln!("note: `population` draws no figures; use `upright sweep --plot` or `upright envelope --plot`");
+    if let Some(dir) = &args.run.plot {
+        let subtitle = format!(
+            "{} passengers, seed {}: foot-off time 5/25/50/75/95 % (box) and share lost with its 95 % interval",
+            args.n, args.seed
+        );
+        let written = crate::plot_sweep::write_population(dir, &loaded.name, &subtitle, &lines)
+            .with_context(|| format!("writing figures to {}", dir.display()))?;
+        eprintln!("wrote {} figures to {}", written.len(), dir.display());
     }
     Ok(())
 }
