@@ -38,6 +38,8 @@ impl Body {
 
 /// Below this |θ| \[rad\] [`sin_cos`] uses its polynomial; above, the C library.
 pub const POLY_SIN_COS_MAX_RAD: f64 = 0.8;
+/// Below this |θ| \[rad\] [`sin_cos`] uses shorter polynomials (to x¹¹ and x¹²).
+pub const POLY_SHORT_MAX_RAD: f64 = 0.25;
 
 /// (sin θ, cos θ), fast where passengers are: for |θ| < 0.8 rad (46°) by their Taylor
 /// series to the x¹⁷ and x¹⁸ terms in Horner form (truncation below 1e-16 relative,
@@ -50,6 +52,22 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         return x.sin_cos();
     }
     let z = x * x;
+    if x.abs() < POLY_SHORT_MAX_RAD {
+        // |x| < 0.25: to x¹¹ and x¹² the next terms are below 1e-17 relative, and
+        // fewer Horner steps shorten the integrator's dependency chain.
+        let mut s = 1.0 - z * (1.0 / (10.0 * 11.0));
+        s = 1.0 - z * (1.0 / (8.0 * 9.0)) * s;
+        s = 1.0 - z * (1.0 / (6.0 * 7.0)) * s;
+        s = 1.0 - z * (1.0 / (4.0 * 5.0)) * s;
+        s = 1.0 - z * (1.0 / (2.0 * 3.0)) * s;
+        let mut c = 1.0 - z * (1.0 / (11.0 * 12.0));
+        c = 1.0 - z * (1.0 / (9.0 * 10.0)) * c;
+        c = 1.0 - z * (1.0 / (7.0 * 8.0)) * c;
+        c = 1.0 - z * (1.0 / (5.0 * 6.0)) * c;
+        c = 1.0 - z * (1.0 / (3.0 * 4.0)) * c;
+        c = 1.0 - z * (1.0 / (1.0 * 2.0)) * c;
+        return (x * s, c);
+    }
     // sin x = x·(1 − z/(2·3)·(1 − z/(4·5)·(1 − …)))
     let mut s = 1.0 - z * (1.0 / (16.0 * 17.0));
     s = 1.0 - z * (1.0 / (14.0 * 15.0)) * s;
