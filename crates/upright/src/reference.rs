@@ -98,20 +98,27 @@ pub fn large_oscillation() -> Scenario {
     s
 }
 
+/// Floor acceleration of the passive-fall case, a_b \[m/s²\] (a forward push).
+pub const PASSIVE_FALL_ACCEL_MPS2: f64 = -2.0;
+
 /// An undamped passive pendulum (K = 0.5·M·g·L) under a constant forward push
 /// (a_b = −2 m/s² from t = 0) falls to the report's 10° forward limit. Returns the
-/// scenario and the exact time, from the energy integral
-/// `½·I·ω² = W(θ) = M·g·L·(1 − cos θ) − M·L·a_b·sin θ − ½·K·θ²`,
-/// `t = ∫₀^θₗ dθ/√(2W/I)`, by Gauss–Legendre quadrature after θ = u² (which removes
-/// the 1/√θ singularity at the start).
+/// scenario and the exact time, [`passive_fall_time_s`] to that limit.
 pub fn passive_fall() -> (Scenario, f64) {
-    let s0 = passive_scenario(0.0, 0.0, -2.0, &[Criterion::Angle], 5.0);
-    let body = Body::of(&s0.passenger);
-    let k = 0.5 * body.mgl_nm;
-    let mut s = s0;
-    s.ankle.passive_stiffness_nm_per_rad = k;
-    let a_b = -2.0;
-    let limit = s.criteria.forward_limit_rad;
+    let mut s = passive_scenario(0.0, 0.0, PASSIVE_FALL_ACCEL_MPS2, &[Criterion::Angle], 5.0);
+    s.ankle.passive_stiffness_nm_per_rad = 0.5 * Body::of(&s.passenger).mgl_nm;
+    let exact = passive_fall_time_s(&s, s.criteria.forward_limit_rad);
+    (s, exact)
+}
+
+/// Exact time for the [`passive_fall`] pendulum to reach the tilt `theta_rad`, from
+/// the energy integral `½·I·ω² = W(θ) = M·g·L·(1 − cos θ) − M·L·a_b·sin θ − ½·K·θ²`,
+/// `t = ∫₀^θ dθ/√(2W/I)`, by Gauss–Legendre quadrature after θ = u² (which removes
+/// the 1/√θ singularity at the start).
+pub fn passive_fall_time_s(s: &Scenario, theta_rad: f64) -> f64 {
+    let body = Body::of(&s.passenger);
+    let k = s.ankle.passive_stiffness_nm_per_rad;
+    let a_b = PASSIVE_FALL_ACCEL_MPS2;
     let w =
         |th: f64| body.mgl_nm * (1.0 - th.cos()) - body.ml_kgm * a_b * th.sin() - 0.5 * k * th * th;
     let integrand = |u: f64| {
@@ -122,7 +129,7 @@ pub fn passive_fall() -> (Scenario, f64) {
             2.0 * u / (2.0 * w(u * u) / body.inertia_kgm2).sqrt()
         }
     };
-    (s, gauss_legendre(integrand, 0.0, limit.sqrt(), 200))
+    gauss_legendre(integrand, 0.0, theta_rad.sqrt(), 200)
 }
 
 /// Composite 5-point Gauss–Legendre quadrature on `panels` equal panels.

@@ -318,20 +318,8 @@ fn a_fall_no_criterion_catches_is_not_balanced() {
     let r = run(&s);
     assert_eq!(r.end_reason, upright::EndReason::Fell);
     // The fall's instant is located: it matches the energy integral to 90°
-    // (measured 2.2e-11 s at the default step),
-    // t = ∫₀^{π/2} dθ/√(2W(θ)/I) (the same quadrature as reference::passive_fall).
-    let body = upright::dynamics::Body::of(&s.passenger);
-    let (k, a_b) = (s.ankle.passive_stiffness_nm_per_rad, -2.0);
-    let w =
-        |th: f64| body.mgl_nm * (1.0 - th.cos()) - body.ml_kgm * a_b * th.sin() - 0.5 * k * th * th;
-    let integrand = |u: f64| {
-        if u == 0.0 {
-            2.0 / (2.0 * (-body.ml_kgm * a_b) / body.inertia_kgm2).sqrt()
-        } else {
-            2.0 * u / (2.0 * w(u * u) / body.inertia_kgm2).sqrt()
-        }
-    };
-    let exact = reference::gauss_legendre(integrand, 0.0, std::f64::consts::FRAC_PI_2.sqrt(), 200);
+    // (measured 2.2e-11 s at the default step).
+    let exact = reference::passive_fall_time_s(&s, std::f64::consts::FRAC_PI_2);
     match r.outcome {
         Outcome::Fell { time_s, direction } => {
             assert!(
