@@ -1110,23 +1110,31 @@ fn draw_foot<DB: DrawingBackend>(d: &Data, root: &DrawingArea<DB, Shift>) -> Res
     let total = d.time_series(&d.tr.ankle_torque_nm, 1.0);
     let passive = d.time_series(&d.tr.passive_torque_nm, 1.0);
     let active = d.time_series(&d.tr.active_torque_nm, 1.0);
-    let max = d.scenario.ankle.max_torque_nm.filter(|m| m.is_finite());
+    let (plantar, dorsi) = d.scenario.ankle.strength_nm();
     let mut span = Span::default();
     span.include(0.0);
     for p in [&total, &passive, &active] {
         span.include_all(path_ys(p));
     }
-    if let Some(m) = max {
-        span.include_all([m, -m]);
+    for m in [plantar, -dorsi] {
+        if m.is_finite() {
+            span.include(m);
+        }
     }
     let mut plot = time_axes(&top, d, span, markers.len(), false, "ankle torque [N·m]")?;
     plot.line(&passive, ORANGE_.stroke_width(2), "passive K·θ + B·ω")?;
     plot.line(&active, GREEN_.stroke_width(2), "active (muscle)")?;
     plot.line(&total, BLUE_.stroke_width(2), "total ankle torque")?;
-    if let Some(m) = max {
-        let limit = LIMIT.stroke_width(2);
-        plot.hline(m, limit, Some(&format!("strength limit ±{m:.0} N·m")))?;
-        plot.hline(-m, limit, None)?;
+    let limit = LIMIT.stroke_width(2);
+    let mut label = Some(if plantar == dorsi {
+        format!("strength limit ±{plantar:.0} N·m")
+    } else {
+        format!("strength limits +{plantar:.0} / −{dorsi:.0} N·m")
+    });
+    for m in [plantar, -dorsi] {
+        if m.is_finite() {
+            plot.hline(m, limit, label.take().as_deref())?;
+        }
     }
     plot.markers(&markers, true)?;
     plot.legend()?;

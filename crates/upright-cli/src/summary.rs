@@ -150,12 +150,24 @@ pub fn describe_model(s: &upright::Scenario) -> String {
     let ctrl = match &s.controller {
         Controller::None => "no muscle controller".to_string(),
         Controller::DelayedPd(pd) => format!(
-            "delayed-pd (K_a {:.0} N·m/rad, D_a {:.0} N·m·s/rad, delay {:.3} s{})",
+            "delayed-pd (K_a {:.0} N·m/rad, D_a {:.0} N·m·s/rad, delay {:.3} s{}{}{})",
             pd.gain_nm_per_rad,
             pd.damping_nms_per_rad,
             pd.delay_s,
+            pd.activation.map_or(String::new(), |a| format!(
+                ", activation {} rad/s ζ {}",
+                a.natural_frequency_radps, a.damping_ratio
+            )),
             if pd.lean_weight != 0.0 {
-                format!(", lean weight {}", pd.lean_weight)
+                format!(
+                    ", lean weight {} τ {} s",
+                    pd.lean_weight, pd.lean_time_constant_s
+                )
+            } else {
+                String::new()
+            },
+            if pd.gain_growth_per_rad != 0.0 {
+                format!(", gain growth {}/rad", pd.gain_growth_per_rad)
             } else {
                 String::new()
             }
@@ -168,9 +180,15 @@ pub fn describe_model(s: &upright::Scenario) -> String {
             r.horizon_s
         ),
     };
-    let strength = a.max_torque_nm.map_or("no strength limit".into(), |t| {
-        format!("strength {t:.0} N·m")
-    });
+    let strength = match (a.max_plantarflexion_nm, a.max_dorsiflexion_nm) {
+        (None, None) => "no strength limit".to_string(),
+        (p, d) if p == d => format!("strength {:.0} N·m", p.unwrap_or(f64::INFINITY)),
+        (p, d) => format!(
+            "strength {} N·m toe-wards, {} N·m heel-wards",
+            p.map_or("∞".into(), |t| format!("{t:.0}")),
+            d.map_or("∞".into(), |t| format!("{t:.0}"))
+        ),
+    };
     format!(
         "{ctrl}; passive K {:.0} N·m/rad, B {:.1} N·m·s/rad; {strength}; foot toe {:.3} m, heel {:.3} m",
         a.passive_stiffness_nm_per_rad, a.passive_damping_nms_per_rad, a.toe_m, a.heel_m

@@ -1,6 +1,8 @@
-//! The ankle and the foot: passive stiffness and damping, the strength limit that
-//! clamps the total ankle torque, and the foot's lever arms to toe and heel.
+//! The ankle and the foot: passive stiffness and damping, the strength limits (one
+//! per direction) that clamp the total ankle torque, and the foot's lever arms to
+//! toe and heel.
 
+use crate::human_model::HumanModel;
 use crate::passenger::Passenger;
 use serde::{Deserialize, Serialize};
 
@@ -11,17 +13,6 @@ pub const FOOT_LENGTH_PER_STATURE: f64 = 0.152;
 /// standing-balance example puts the toe 0.20 m ahead and the heel 0.05 m behind
 /// the ankle of a 1.70 m person.
 pub const TOE_SHARE_OF_FOOT: f64 = 0.8;
-/// Default passive (intrinsic) ankle stiffness as a multiple of M·g·L: 0.10, the
-/// mean of two closed-loop identifications (0.066 and 0.139 M·g·L; PMC5664365
-/// table T1, and J NeuroEng Rehabil 2017 10.1186/s12984-017-0299-x table 3),
-/// identified together with the default controller's gains.
-pub const PASSIVE_STIFFNESS_PER_MGL: f64 = 0.10;
-/// Default passive ankle damping as a multiple of M·g·L, in seconds: 0.064 s, the
-/// mean of the same two identifications (0.113 and 0.016 s).
-pub const PASSIVE_DAMPING_PER_MGL_S: f64 = 0.064;
-/// Default strength limit \[N·m\] on the total ankle torque: 200 N·m, the report's
-/// value (§2, after Anderson, Madigan & Nussbaum 2007).
-pub const MAX_TORQUE_DEFAULT_NM: f64 = 200.0;
 /// The report's ankle spring, 50 N·m/deg (its §3.1.3), in N·m/rad.
 pub const REPORT_STIFFNESS_NM_PER_RAD: f64 = 50.0 * 180.0 / std::f64::consts::PI;
 
@@ -32,9 +23,13 @@ pub struct Ankle {
     pub passive_stiffness_nm_per_rad: f64,
     /// Passive damping B \[N·m·s/rad\]: torque B·ω resisting the tilt rate.
     pub passive_damping_nms_per_rad: f64,
-    /// Strength limit \[N·m\]: the TOTAL ankle torque (passive + active) is clamped
-    /// to ±this value. `None`: unlimited.
-    pub max_torque_nm: Option<f64>,
+    /// Plantarflexion strength \[N·m\]: the TOTAL ankle torque (passive + active)
+    /// that moves the centre of pressure towards the toe (resisting a forward tilt)
+    /// is clamped to this value. `None`: unlimited.
+    pub max_plantarflexion_nm: Option<f64>,
+    /// Dorsiflexion strength \[N·m\]: the same limit towards the heel (resisting a
+    /// backward tilt). `None`: unlimited.
+    pub max_dorsiflexion_nm: Option<f64>,
     /// Horizontal distance from the ankle forward to the toe \[m\].
     pub toe_m: f64,
     /// Horizontal distance from the ankle back to the heel \[m\].
@@ -42,19 +37,33 @@ pub struct Ankle {
 }
 
 impl Ankle {
-    /// The default ankle for a passenger: passive stiffness and damping scaled to
-    /// M·g·L, the 200 N·m strength limit, and a foot 0.152·stature long split 0.8 / 0.2
-    /// ahead of / behind the ankle.
-    pub fn default_for(passenger: &Passenger) -> Ankle {
+    /// The ankle of a human model for a passenger: passive stiffness and damping
+    /// scaled to M·g·L, the model's strength per direction, and a foot 0.152·stature
+    /// long split 0.8 / 0.2 ahead of / behind the ankle.
+    pub fn of_model(model: &HumanModel, passenger: &Passenger) -> Ankle {
         let mgl = passenger.gravity_stiffness_nm_per_rad();
         let (toe_m, heel_m) = foot_from_stature(passenger.stature_m);
         Ankle {
-            passive_stiffness_nm_per_rad: PASSIVE_STIFFNESS_PER_MGL * mgl,
-            passive_damping_nms_per_rad: PASSIVE_DAMPING_PER_MGL_S * mgl,
-            max_torque_nm: Some(MAX_TORQUE_DEFAULT_NM),
+            passive_stiffness_nm_per_rad: model.passive_stiffness_per_mgl * mgl,
+            passive_damping_nms_per_rad: model.passive_damping_per_mgl_s * mgl,
+            max_plantarflexion_nm: model.max_plantarflexion_nm,
+            max_dorsiflexion_nm: model.max_dorsiflexion_nm,
             toe_m,
             heel_m,
         }
+    }
+
+    /// The default model's ankle for a passenger ([`HumanModel::default`]).
+    pub fn default_for(passenger: &Passenger) -> Ankle {
+        Ankle::of_model(&HumanModel::default(), passenger)
+    }
+
+    /// The strength limits (towards the toe, towards the heel) \[N·m\], ∞ if unlimited.
+    pub fn strength_nm(&self) -> (f64, f64) {
+        (
+            self.max_plantarflexion_nm.unwrap_or(f64::INFINITY),
+            self.max_dorsiflexion_nm.unwrap_or(f64::INFINITY),
+        )
     }
 }
 

@@ -4,20 +4,9 @@
 //! the passive spring-damper of [`crate::ankle::Ankle`] acts in every case, and the
 //! sum is clamped by the ankle's strength limit (docs/model.md, eq. M4).
 
+use crate::human_model::HumanModel;
 use crate::passenger::Passenger;
 use serde::{Deserialize, Serialize};
-
-/// Default delayed-PD proportional gain as a multiple of M·g·L: 1.44, the mean of
-/// two closed-loop identifications of standing balance (1.55 and 1.33 M·g·L;
-/// PMC5664365 table T1; J NeuroEng Rehabil 2017, 10.1186/s12984-017-0299-x, table 3).
-pub const PD_GAIN_PER_MGL: f64 = 1.44;
-/// Default delayed-PD derivative gain as a multiple of M·g·L, in seconds: 0.69 s,
-/// the mean of the same two identifications (0.51 and 0.87 s).
-pub const PD_DAMPING_PER_MGL_S: f64 = 0.69;
-/// Default feedback delay \[s\]: 0.10 s, the mean of the same two identifications
-/// (0.097 and 0.104 s); automatic postural responses start ≈ 100 ms after a
-/// platform perturbation (PMC4059204).
-pub const PD_DELAY_DEFAULT_S: f64 = 0.10;
 
 /// The muscle controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -31,15 +20,25 @@ pub enum Controller {
     Report(ReportController),
 }
 
-/// Delayed PD feedback: `τ_a(t) = K_a·(θ(t−d) − w·θ_gi(t−d)) + D_a·ω(t−d)` for
-/// `t ≥ onset`, 0 before (docs/model.md, eq. M8).
+/// Delayed PD feedback with muscle activation dynamics and a leaning reference
+/// posture (docs/model.md, eqs. M8, M10 and M11).
 ///
-/// `θ_gi = atan(a_b/g)` is the tilt of the gravito-inertial vertical: the lean at which
-/// gravity balances the floor's inertial load. With the lean weight `w = 0` (the
-/// default) the body is regulated to the vehicle's vertical, as in the identified
-/// models; `w = 1` regulates it to the gravito-inertial vertical, as the vestibular
-/// sense alone would (Peterka 2002 finds the senses' weights shift with conditions).
-/// Before `t = 0` the delayed signals hold the initial state (at rest by default).
+/// ```text
+/// e(t)     = θ(t−d) − θ_ref(t)                               tilt error, sensed d ago
+/// u(t)     = K_a·(1 + c·|e|)·e + D_a·ω(t−d) − K·θ_ref(t)     neural command   (M8)
+/// θ_ref(t) = w·r(t),  τ_lean·ṙ = atan(a_b(t−d)/g) − r         reference        (M10)
+/// τ̈_a + 2ζω_a·τ̇_a + ω_a²·τ_a = ω_a²·u                         activation       (M11)
+/// ```
+///
+/// for `t ≥ onset`; before the onset the command holds the initial active torque
+/// (0 for a passenger at rest, the baseline torque in a lean-and-release test).
+/// `r` is the gravito-inertial vertical atan(a_b/g), sensed with the same delay and
+/// low-pass filtered with time constant `τ_lean`; `w` says how far the reference
+/// posture follows it. The term −K·θ_ref is the muscle torque that holds the ankle's
+/// passive spring (stiffness K) at the reference posture, so that with `w = 1` the
+/// steady lean under a constant acceleration is exactly atan(a_b/g). `c` lets the
+/// stiffness grow with the size of the error (Kim, Atkeson & Park 2012). Without
+/// activation dynamics (`activation = None`) the torque follows the command at once.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DelayedPd {
     /// Proportional gain K_a \[N·m/rad\].
@@ -48,24 +47,99 @@ pub struct DelayedPd {
     pub damping_nms_per_rad: f64,
     /// Feedback delay d \[s\]; 0 means no delay. The time step must not exceed it.
     pub delay_s: f64,
-    /// Time \[s\] from which the controller acts (0 before).
+    /// Time \[s\] from which the controller acts (the initial active torque before).
     pub onset_s: f64,
     /// Lean weight w ∈ \[0, 1\]: how far the reference posture leans towards the
-    /// gravito-inertial vertical. Default 0.
+    /// (filtered) gravito-inertial vertical.
     pub lean_weight: f64,
+    /// Time constant τ_lean \[s\] of the low-pass filter on the gravito-inertial
+    /// vertical; 0 follows it at once.
+    pub lean_time_constant_s: f64,
+    /// Growth c \[1/rad\] of the stiffness with the tilt error: K_a·(1 + c·|e|).
+    pub gain_growth_per_rad: f64,
+    /// Muscle activation dynamics; `None`: the torque follows the command at once.
+    pub activation: Option<Activation>,
+}
+
+/// Second-order muscle activation dynamics (eq. M11): the active torque follows the
+/// neural command through `ω_a²/(s² + 2ζω_a·s + ω_a²)`, so it cannot jump.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Activation {
+    /// Natural frequency ω_a \[rad/s\].
+    pub natural_frequency_radps: f64,
+    /// Damping ratio ζ \[-\].
+    pub damping_ratio: f64,
+}
+
+/// Activation natural frequency: 16.8 rad/s, identified by Pasma et al. 2017 (Front
+/// Comput Neurosci 11:99, table 1).
+pub const ACTIVATION_FREQUENCY_RADPS: f64 = 16.8;
+/// Activation damping ratio: 0.99, Pasma et al. 2017.
+pub const ACTIVATION_DAMPING_RATIO: f64 = 0.99;
+
+impl Default for Activation {
+    /// Pasma et al. 2017: ω_a = 16.8 rad/s, ζ = 0.99.
+    fn default() -> Self {
+        Activation {
+            natural_frequency_radps: ACTIVATION_FREQUENCY_RADPS,
+            damping_ratio: ACTIVATION_DAMPING_RATIO,
+        }
+    }
+}
+
+impl Activation {
+    /// d(τ̇_a)/dt \[N·m/s²\] for the command `u`, the active torque and its rate
+    /// (eq. M11).
+    #[inline]
+    pub fn torque_acceleration(&self, command_nm: f64, torque_nm: f64, rate_nmps: f64) -> f64 {
+        let w = self.natural_frequency_radps;
+        w * w * (command_nm - torque_nm) - 2.0 * self.damping_ratio * w * rate_nmps
+    }
 }
 
 impl DelayedPd {
-    /// Gains and delay identified for healthy adults, scaled to the passenger's
-    /// M·g·L; acting from t = 0 (the delay alone sets when it first responds).
-    pub fn default_for(passenger: &Passenger) -> DelayedPd {
+    /// The controller of a human model for a passenger: gains scaled to the
+    /// passenger's M·g·L, acting from t = 0 (the delay alone sets when it first
+    /// responds).
+    pub fn of_model(model: &HumanModel, passenger: &Passenger) -> DelayedPd {
         let mgl = passenger.gravity_stiffness_nm_per_rad();
         DelayedPd {
-            gain_nm_per_rad: PD_GAIN_PER_MGL * mgl,
-            damping_nms_per_rad: PD_DAMPING_PER_MGL_S * mgl,
-            delay_s: PD_DELAY_DEFAULT_S,
+            gain_nm_per_rad: model.gain_per_mgl * mgl,
+            damping_nms_per_rad: model.damping_per_mgl_s * mgl,
+            delay_s: model.delay_s,
             onset_s: 0.0,
-            lean_weight: 0.0,
+            lean_weight: model.lean_weight,
+            lean_time_constant_s: model.lean_time_constant_s,
+            gain_growth_per_rad: model.gain_growth_per_rad,
+            activation: model.activation,
+        }
+    }
+
+    /// The default model's controller for a passenger ([`HumanModel::default`]).
+    pub fn default_for(passenger: &Passenger) -> DelayedPd {
+        DelayedPd::of_model(&HumanModel::default(), passenger)
+    }
+
+    /// The neural command u \[N·m\] (eq. M8) from the delayed tilt and rate, the
+    /// reference posture θ_ref \[rad\] and the passive stiffness K \[N·m/rad\].
+    #[inline]
+    pub fn command_nm(
+        &self,
+        (theta_delayed_rad, omega_delayed_radps): (f64, f64),
+        reference_rad: f64,
+        passive_stiffness_nm_per_rad: f64,
+    ) -> f64 {
+        let error = theta_delayed_rad - reference_rad;
+        let gain = if self.gain_growth_per_rad != 0.0 {
+            self.gain_nm_per_rad * (1.0 + self.gain_growth_per_rad * error.abs())
+        } else {
+            self.gain_nm_per_rad
+        };
+        let u = gain * error + self.damping_nms_per_rad * omega_delayed_radps;
+        if reference_rad != 0.0 {
+            u - passive_stiffness_nm_per_rad * reference_rad
+        } else {
+            u
         }
     }
 }

@@ -1,4 +1,5 @@
-//! Classic fixed-step fourth-order Runge–Kutta for the pendulum state (θ, ω).
+//! Classic fixed-step fourth-order Runge–Kutta for the pendulum state (θ, ω) and the
+//! controller's internal state (activation, lean filter).
 //!
 //! The input and the delayed state are evaluated at every stage time (holding them
 //! over a step would act like half a step of extra delay). The last stage takes the
@@ -7,39 +8,48 @@
 
 use crate::profile::Side;
 
-/// One RK4 step from `(θ0, ω0)` at `t0` to `t1`, given `alpha0` = θ̈ at `t0⁺`.
-/// The last stage is evaluated at exactly `t1` (not `t0 + h`, which can differ from
-/// it by an ulp), so a breakpoint at `t1` is sampled from its left side.
+/// One RK4 step from `(θ0, ω0)` and the controller's internal state `x0` at `t0` to
+/// `t1`, given `(alpha0, dx0)` = (θ̈, ẋ) at `t0⁺`. The last stage is evaluated at
+/// exactly `t1` (not `t0 + h`, which can differ from it by an ulp), so a breakpoint
+/// at `t1` is sampled from its left side.
 ///
-/// `alpha(t, side, θ, ω)` returns θ̈ for a trial state at a stage time.
+/// `f(t, side, θ, ω, x)` returns (θ̈, ẋ) for a trial state at a stage time. θ and ω
+/// are combined exactly as in a two-state RK4, so a model whose internal state
+/// stays at zero gives the same bits as one without it.
 #[inline]
-pub fn rk4_step(
+pub fn rk4_step<const N: usize>(
     t0: f64,
     t1: f64,
     (theta0, omega0): (f64, f64),
-    alpha0: f64,
-    mut alpha: impl FnMut(f64, Side, f64, f64) -> f64,
-) -> (f64, f64) {
+    x0: [f64; N],
+    (alpha0, dx0): (f64, [f64; N]),
+    mut f: impl FnMut(f64, Side, f64, f64, &[f64; N]) -> (f64, [f64; N]),
+) -> (f64, f64, [f64; N]) {
     let h = t1 - t0;
     let half = 0.5 * h;
     let tm = t0 + half;
-    let (k1t, k1w) = (omega0, alpha0);
-    let (k2t, k2w) = {
+    let along = |dx: &[f64; N], s: f64| -> [f64; N] { std::array::from_fn(|i| x0[i] + s * dx[i]) };
+    let (k1t, k1w, k1x) = (omega0, alpha0, dx0);
+    let (k2t, k2w, k2x) = {
         let (th, om) = (theta0 + half * k1t, omega0 + half * k1w);
-        (om, alpha(tm, Side::Right, th, om))
+        let (a, dx) = f(tm, Side::Right, th, om, &along(&k1x, half));
+        (om, a, dx)
     };
-    let (k3t, k3w) = {
+    let (k3t, k3w, k3x) = {
         let (th, om) = (theta0 + half * k2t, omega0 + half * k2w);
-        (om, alpha(tm, Side::Right, th, om))
+        let (a, dx) = f(tm, Side::Right, th, om, &along(&k2x, half));
+        (om, a, dx)
     };
-    let (k4t, k4w) = {
+    let (k4t, k4w, k4x) = {
         let (th, om) = (theta0 + h * k3t, omega0 + h * k3w);
-        (om, alpha(t1, Side::Left, th, om))
+        let (a, dx) = f(t1, Side::Left, th, om, &along(&k3x, h));
+        (om, a, dx)
     };
     let sixth = h / 6.0;
     (
         theta0 + sixth * (k1t + 2.0 * k2t + 2.0 * k3t + k4t),
         omega0 + sixth * (k1w + 2.0 * k2w + 2.0 * k3w + k4w),
+        std::array::from_fn(|i| x0[i] + sixth * (k1x[i] + 2.0 * k2x[i] + 2.0 * k3x[i] + k4x[i])),
     )
 }
 

@@ -28,6 +28,7 @@ pub mod dynamics;
 pub mod envelope;
 pub mod error;
 pub mod history;
+pub mod human_model;
 pub mod integrator;
 pub mod outcome;
 pub mod passenger;
@@ -45,7 +46,8 @@ pub mod trajectory;
 pub mod units;
 
 pub use ankle::Ankle;
-pub use controller::{Controller, DelayedPd, ReportController};
+pub use controller::{Activation, Controller, DelayedPd, ReportController};
+pub use human_model::HumanModel;
 pub use criteria::{Criteria, Criterion, Direction};
 pub use error::{InvalidParameter, SimulationError};
 pub use outcome::{CriterionResult, Crossing, EndReason, Outcome, Peaks, SimulationResult};

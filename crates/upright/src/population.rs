@@ -28,6 +28,7 @@
 
 use crate::ankle::Ankle;
 use crate::controller::{Controller, DelayedPd};
+use crate::human_model::HumanModel;
 use crate::passenger::{Facing, Passenger};
 use crate::scenario::Scenario;
 use crate::scenario_file::{did_you_mean, FileError};
@@ -290,8 +291,10 @@ pub struct Group {
     pub stature_m: Dist,
     /// Body mass \[kg\].
     pub mass_kg: Dist,
-    /// Ankle strength limit on the total ankle torque \[N·m\].
-    pub max_torque_nm: Dist,
+    /// Plantarflexion strength, both legs \[N·m\] (towards the toe).
+    pub max_plantarflexion_nm: Dist,
+    /// Dorsiflexion strength, both legs \[N·m\] (towards the heel).
+    pub max_dorsiflexion_nm: Dist,
     /// Feedback delay \[s\].
     pub delay_s: Dist,
 }
@@ -311,16 +314,22 @@ pub struct Population {
     pub facing_backward_share: f64,
 }
 
-/// Strength of women relative to men: 0.65 (Anderson, Madigan & Nussbaum 2007:
-/// plantarflexion strength about 35 % lower in women).
-pub const FEMALE_STRENGTH_FACTOR: f64 = 0.65;
-/// Strength at 60+ relative to 20–49: 0.75. ASSUMPTION: Anderson et al. 2007 report
-/// a decline after 49 years; the size is not in our references.
-pub const OLDER_STRENGTH_FACTOR: f64 = 0.75;
+/// Plantarflexion strength of women relative to men: 0.65 (Anderson, Madigan &
+/// Nussbaum 2007: plantarflexion strength about 35 % lower in women).
+pub const FEMALE_PLANTARFLEXION_FACTOR: f64 = 0.65;
+/// Dorsiflexion strength of women relative to men: 0.66, the middle of the 62–70 %
+/// reported for the ankle muscle groups (calibration-data.md, "Strength").
+pub const FEMALE_DORSIFLEXION_FACTOR: f64 = 0.66;
+/// Plantarflexion strength at 60+ relative to 20–49: 80/132 = 0.61 (Simoneau et al.:
+/// men aged 77 vs 24). The group spans 60 to over 80 years; the 77-year value is
+/// applied to all of it (our choice, the only older value in our references).
+pub const OLDER_PLANTARFLEXION_FACTOR: f64 = 80.0 / 132.0;
+/// Dorsiflexion strength at 60+ relative to 20–49: 42/45 = 0.93 (Simoneau et al.).
+pub const OLDER_DORSIFLEXION_FACTOR: f64 = 42.0 / 45.0;
 /// Extra feedback delay at 60+ \[s\]: 0.02. ASSUMPTION (no source in our references).
 pub const OLDER_EXTRA_DELAY_S: f64 = 0.02;
 
-fn builtin_group(name: &str) -> Option<Group> {
+fn builtin_group(name: &str, model: &HumanModel) -> Option<Group> {
     let (male, older) = match name {
         "male-20-49" => (true, false),
         "female-20-49" => (false, false),
@@ -334,12 +343,16 @@ fn builtin_group(name: &str) -> Option<Group> {
     } else {
         (1.618, 0.065, 62.3)
     };
-    // 200 N·m: the report's ankle limit (after Anderson et al. 2007).
-    let strength = crate::ankle::MAX_TORQUE_DEFAULT_NM
-        * if male { 1.0 } else { FEMALE_STRENGTH_FACTOR }
-        * if older { OLDER_STRENGTH_FACTOR } else { 1.0 };
-    let delay =
-        crate::controller::PD_DELAY_DEFAULT_S + if older { OLDER_EXTRA_DELAY_S } else { 0.0 };
+    // The model's strengths are those of young men (Simoneau et al.), scaled by sex
+    // and age; sd 15 % of the mean (assumption).
+    let strength = |young_male: Option<f64>, female: f64, old: f64| -> Dist {
+        let Some(v) = young_male else {
+            return Dist::Fixed(f64::INFINITY);
+        };
+        let v = v * if male { 1.0 } else { female } * if older { old } else { 1.0 };
+        Dist::normal(v, 0.15 * v, 0.4 * v, 1.6 * v)
+    };
+    let delay = model.delay_s + if older { OLDER_EXTRA_DELAY_S } else { 0.0 };
     Some(Group {
         name: name.to_string(),
         share: 0.25,
@@ -355,7 +368,16 @@ fn builtin_group(name: &str) -> Option<Group> {
             min: 0.55 * mass,
             max: 2.0 * mass,
         },
-        max_torque_nm: Dist::normal(strength, 0.15 * strength, 0.4 * strength, 1.6 * strength),
+        max_plantarflexion_nm: strength(
+            model.max_plantarflexion_nm,
+            FEMALE_PLANTARFLEXION_FACTOR,
+            OLDER_PLANTARFLEXION_FACTOR,
+        ),
+        max_dorsiflexion_nm: strength(
+            model.max_dorsiflexion_nm,
+            FEMALE_DORSIFLEXION_FACTOR,
+            OLDER_DORSIFLEXION_FACTOR,
+        ),
         delay_s: Dist::normal(delay, 0.015, 0.05, 0.25),
     })
 }
@@ -364,22 +386,27 @@ fn builtin_group(name: &str) -> Option<Group> {
 pub const BUILTIN_GROUPS: [&str; 4] = ["male-20-49", "female-20-49", "male-60+", "female-60+"];
 
 impl Default for Population {
-    /// The documented defaults (docs/sweeps.md has the table with sources).
+    /// The documented defaults around the default human model.
     fn default() -> Self {
+        Population::of_model(&HumanModel::default())
+    }
+}
+
+impl Population {
+    /// The documented defaults (docs/sweeps.md has the table with sources), centred
+    /// on a human model's gains, delay and strengths.
+    pub fn of_model(model: &HumanModel) -> Population {
+        let (g, d) = (model.gain_per_mgl, model.damping_per_mgl_s);
         Population {
             groups: BUILTIN_GROUPS
                 .iter()
-                .map(|n| builtin_group(n).expect("built-in"))
+                .map(|n| builtin_group(n, model).expect("built-in"))
                 .collect(),
-            // Mean of two identifications (1.55, 1.33); sd: half their difference.
-            gain_per_mgl: Dist::normal(crate::controller::PD_GAIN_PER_MGL, 0.11, 1.15, 2.0),
-            // Mean of the same two (0.51, 0.87 s); sd: half their difference.
-            damping_per_mgl_s: Dist::normal(
-                crate::controller::PD_DAMPING_PER_MGL_S,
-                0.18,
-                0.2,
-                1.5,
-            ),
+            // sd 7.6 % of the mean: half the difference of two identifications
+            // (1.55, 1.33 M·g·L) relative to their mean; bounds as 1.15–2.0 of 1.44.
+            gain_per_mgl: Dist::normal(g, 0.076 * g, 0.8 * g, 1.39 * g),
+            // sd 26 %: the same for the two damping identifications (0.51, 0.87 s).
+            damping_per_mgl_s: Dist::normal(d, 0.26 * d, 0.29 * d, 2.17 * d),
             // Winter's 0.152; sd: assumption.
             foot_per_stature: Dist::normal(
                 crate::ankle::FOOT_LENGTH_PER_STATURE,
@@ -401,10 +428,18 @@ const POPULATION_KEYS: &[&str] = &[
     "foot_per_stature",
     "stature_m",
     "mass_kg",
-    "max_torque_nm",
+    "max_plantarflexion_nm",
+    "max_dorsiflexion_nm",
     "delay_s",
 ];
-const GROUP_KEYS: &[&str] = &["share", "stature_m", "mass_kg", "max_torque_nm", "delay_s"];
+const GROUP_KEYS: &[&str] = &[
+    "share",
+    "stature_m",
+    "mass_kg",
+    "max_plantarflexion_nm",
+    "max_dorsiflexion_nm",
+    "delay_s",
+];
 
 fn check_keys(t: &Table, known: &[&str], path: &str) -> Result<(), FileError> {
     for k in t.keys() {
@@ -430,10 +465,13 @@ fn check_keys(t: &Table, known: &[&str], path: &str) -> Result<(), FileError> {
 impl Population {
     /// The population of a scenario table: its `[population]` table over the
     /// defaults (the defaults when there is none).
-    pub fn from_scenario_table(table: &Table) -> Result<Population, FileError> {
+    pub fn from_scenario_table(
+        table: &Table,
+        model: &HumanModel,
+    ) -> Result<Population, FileError> {
         match table.get("population") {
-            None => Ok(Population::default()),
-            Some(Value::Table(t)) => Population::from_table(t),
+            None => Ok(Population::of_model(model)),
+            Some(Value::Table(t)) => Population::from_table(t, model),
             Some(_) => Err(pop_err(
                 "",
                 "is not a table".into(),
@@ -443,9 +481,9 @@ impl Population {
     }
 
     /// Reads a `[population]` table.
-    pub fn from_table(t: &Table) -> Result<Population, FileError> {
+    pub fn from_table(t: &Table, model: &HumanModel) -> Result<Population, FileError> {
         check_keys(t, POPULATION_KEYS, "")?;
-        let mut p = Population::default();
+        let mut p = Population::of_model(model);
         if let Some(v) = t.get("facing_backward_share") {
             let s = v.as_float().or(v.as_integer().map(|i| i as f64));
             p.facing_backward_share = s.filter(|s| (0.0..=1.0).contains(s)).ok_or_else(|| {
@@ -494,7 +532,7 @@ impl Population {
                     pop_err(&path, "is not a table".into(), "write it as a table")
                 })?;
                 check_keys(g, GROUP_KEYS, &path)?;
-                let mut group = match builtin_group(name) {
+                let mut group = match builtin_group(name, model) {
                     Some(b) => b,
                     None => {
                         let missing: Vec<&str> = ["stature_m", "mass_kg"]
@@ -516,7 +554,7 @@ impl Population {
                         }
                         Group {
                             name: name.clone(),
-                            ..builtin_group("male-20-49").expect("built-in")
+                            ..builtin_group("male-20-49", model).expect("built-in")
                         }
                     }
                 };
@@ -619,7 +657,8 @@ impl Population {
             facing,
             stature_m: g.stature_m.sample(&mut rng),
             mass_kg: g.mass_kg.sample(&mut rng),
-            max_torque_nm: g.max_torque_nm.sample(&mut rng),
+            max_plantarflexion_nm: g.max_plantarflexion_nm.sample(&mut rng),
+            max_dorsiflexion_nm: g.max_dorsiflexion_nm.sample(&mut rng),
             delay_s: g.delay_s.sample(&mut rng),
             gain_per_mgl: self.gain_per_mgl.sample(&mut rng),
             damping_per_mgl_s: self.damping_per_mgl_s.sample(&mut rng),
@@ -637,7 +676,8 @@ fn set_field(g: &mut Group, k: &str, d: Dist) {
     match k {
         "stature_m" => g.stature_m = d,
         "mass_kg" => g.mass_kg = d,
-        "max_torque_nm" => g.max_torque_nm = d,
+        "max_plantarflexion_nm" => g.max_plantarflexion_nm = d,
+        "max_dorsiflexion_nm" => g.max_dorsiflexion_nm = d,
         "delay_s" => g.delay_s = d,
         _ => unreachable!("GROUP_KEYS"),
     }
@@ -668,8 +708,10 @@ pub struct Person {
     pub stature_m: f64,
     /// Mass \[kg\].
     pub mass_kg: f64,
-    /// Ankle strength \[N·m\].
-    pub max_torque_nm: f64,
+    /// Plantarflexion strength \[N·m\] (∞: unlimited).
+    pub max_plantarflexion_nm: f64,
+    /// Dorsiflexion strength \[N·m\] (∞: unlimited).
+    pub max_dorsiflexion_nm: f64,
     /// Feedback delay \[s\].
     pub delay_s: f64,
     /// Proportional gain / M·g·L.
@@ -690,17 +732,19 @@ impl Person {
         passenger.facing = self.facing;
         let mgl = passenger.gravity_stiffness_nm_per_rad();
         let foot = self.foot_per_stature * self.stature_m;
+        let limit = |v: f64| v.is_finite().then_some(v);
         let ankle = Ankle {
-            max_torque_nm: Some(self.max_torque_nm),
+            max_plantarflexion_nm: limit(self.max_plantarflexion_nm),
+            max_dorsiflexion_nm: limit(self.max_dorsiflexion_nm),
             toe_m: crate::ankle::TOE_SHARE_OF_FOOT * foot,
             heel_m: (1.0 - crate::ankle::TOE_SHARE_OF_FOOT) * foot,
             ..Ankle::default_for(&passenger)
         };
-        // The base's delayed-PD onset and lean weight carry over; gains and delay
-        // are the passenger's own.
-        let (onset_s, lean_weight) = match &base.controller {
-            Controller::DelayedPd(pd) => (pd.onset_s, pd.lean_weight),
-            _ => (0.0, 0.0),
+        // The base's delayed-PD onset, lean, gain growth and activation carry over;
+        // gains and delay are the passenger's own.
+        let shared = match &base.controller {
+            Controller::DelayedPd(pd) => pd.clone(),
+            _ => DelayedPd::of_model(&HumanModel::quiet_stance(), &passenger),
         };
         Scenario {
             passenger,
@@ -709,8 +753,7 @@ impl Person {
                 gain_nm_per_rad: self.gain_per_mgl * mgl,
                 damping_nms_per_rad: self.damping_per_mgl_s * mgl,
                 delay_s: self.delay_s,
-                onset_s,
-                lean_weight,
+                ..shared
             }),
             time_step_s: base.time_step_s.min(self.delay_s),
             criteria: base.criteria.clone(),

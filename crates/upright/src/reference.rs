@@ -8,6 +8,7 @@ use crate::ankle::Ankle;
 use crate::controller::Controller;
 use crate::criteria::{Criteria, Criterion};
 use crate::dynamics::Body;
+use crate::human_model::HumanModel;
 use crate::passenger::Passenger;
 use crate::profile::{Profile, Step, Trapezoid};
 use crate::scenario::{InitialState, Scenario};
@@ -17,8 +18,9 @@ fn passive_ankle(passenger: &Passenger, k_nm_per_rad: f64, damping: f64) -> Ankl
     Ankle {
         passive_stiffness_nm_per_rad: k_nm_per_rad,
         passive_damping_nms_per_rad: damping,
-        max_torque_nm: None,
-        ..Ankle::default_for(passenger)
+        max_plantarflexion_nm: None,
+        max_dorsiflexion_nm: None,
+        ..Ankle::of_model(&HumanModel::quiet_stance(), passenger)
     }
 }
 
@@ -43,7 +45,7 @@ fn passive_scenario(
         controller: Controller::None,
         criteria: Criteria::new(criteria),
         duration_s,
-        ..Scenario::new(passenger, constant(accel_mps2))
+        ..Scenario::of_model(&HumanModel::quiet_stance(), passenger, constant(accel_mps2))
     }
 }
 
@@ -81,6 +83,7 @@ pub fn free_oscillation() -> (Scenario, f64) {
     s.initial = InitialState {
         theta_rad: 0.001,
         omega_radps: 0.0,
+        ankle_torque_nm: None,
     };
     let wn = ((k - body.mgl_nm) / body.inertia_kgm2).sqrt();
     (s, 2.0 * std::f64::consts::PI / wn)
@@ -94,6 +97,7 @@ pub fn large_oscillation() -> Scenario {
     s.initial = InitialState {
         theta_rad: 0.3,
         omega_radps: 0.0,
+        ankle_torque_nm: None,
     };
     s
 }
@@ -162,17 +166,18 @@ pub fn gauss_legendre(f: impl Fn(f64) -> f64, a: f64, b: f64, panels: usize) -> 
         .sum()
 }
 
-/// The default passenger and controller (delayed PD, identified gains) in hard bus
+/// The default passenger and the quiet-stance controller (delayed PD, identified gains) in hard bus
 /// braking with a strength limit low enough to clamp well before foot-off
 /// (120 N·m, reached at ≈ 0.70 s; the cop criterion fires at ≈ 1.22 s, when the
 /// falling body unloads the feet): a clamped delayed case for accuracy tests.
 pub fn clamped_braking() -> Scenario {
     let mut s = delayed_pd_braking();
-    s.ankle.max_torque_nm = Some(120.0);
+    s.ankle.max_plantarflexion_nm = Some(120.0);
+    s.ankle.max_dorsiflexion_nm = Some(120.0);
     s
 }
 
-/// The default passenger and delayed-PD controller in a −2.0 m/s², 5 m/s³
+/// The default passenger and the quiet-stance delayed-PD controller in a −2.0 m/s², 5 m/s³
 /// trapezoidal braking pulse, cop and angle criteria; foot-off well inside the run.
 pub fn delayed_pd_braking() -> Scenario {
     let profile = Profile::Trapezoid(Trapezoid {
@@ -183,11 +188,11 @@ pub fn delayed_pd_braking() -> Scenario {
     });
     Scenario {
         duration_s: 5.0,
-        ..Scenario::new(Passenger::male_50th(), profile)
+        ..Scenario::of_model(&HumanModel::quiet_stance(), Passenger::male_50th(), profile)
     }
 }
 
-/// The benchmark case: 5 s of the default passenger and delayed-PD controller in
+/// The benchmark case: 5 s of the default passenger and the quiet-stance delayed-PD controller in
 /// gentle braking (−0.4 m/s², 2 m/s³) that the passenger withstands, so the whole
 /// 5 s is simulated with all four criteria checked at every step.
 pub fn delayed_pd_balanced() -> Scenario {
@@ -199,7 +204,7 @@ pub fn delayed_pd_balanced() -> Scenario {
     });
     let mut s = Scenario {
         duration_s: 5.0,
-        ..Scenario::new(Passenger::male_50th(), profile)
+        ..Scenario::of_model(&HumanModel::quiet_stance(), Passenger::male_50th(), profile)
     };
     s.criteria = Criteria::new(&crate::criteria::ALL_CRITERIA);
     s
@@ -210,6 +215,7 @@ pub fn delayed_pd_balanced() -> Scenario {
 /// tests.
 pub fn delayed_pd_smooth() -> Scenario {
     let mut s = delayed_pd_braking();
-    s.ankle.max_torque_nm = None;
+    s.ankle.max_plantarflexion_nm = None;
+    s.ankle.max_dorsiflexion_nm = None;
     s
 }

@@ -1,7 +1,8 @@
 //! A scenario: everything one simulation needs, validated.
 
 use crate::ankle::Ankle;
-use crate::controller::Controller;
+use crate::controller::{Controller, DelayedPd};
+use crate::human_model::HumanModel;
 use crate::criteria::Criteria;
 use crate::error::InvalidParameter;
 use crate::passenger::Passenger;
@@ -29,6 +30,11 @@ pub struct InitialState {
     pub theta_rad: f64,
     /// ω(0) \[rad/s\].
     pub omega_radps: f64,
+    /// Total ankle torque held until the controller's onset \[N·m\], e.g. the
+    /// relaxed baseline torque of a tethered lean (31 N·m in Robinovitch et al.
+    /// 2002). `None` (the default): no active torque before the onset.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ankle_torque_nm: Option<f64>,
 }
 
 /// Everything one simulation needs.
@@ -72,9 +78,15 @@ pub fn default_duration_s(profile: &Profile) -> f64 {
 impl Scenario {
     /// A scenario with every default for this passenger and profile.
     pub fn new(passenger: Passenger, profile: Profile) -> Scenario {
-        let controller = Controller::default_for(&passenger);
+        Scenario::of_model(&HumanModel::default(), passenger, profile)
+    }
+
+    /// A scenario of a human model, with every other default, for this passenger
+    /// and profile.
+    pub fn of_model(model: &HumanModel, passenger: Passenger, profile: Profile) -> Scenario {
+        let controller = Controller::DelayedPd(DelayedPd::of_model(model, &passenger));
         Scenario {
-            ankle: Ankle::default_for(&passenger),
+            ankle: Ankle::of_model(model, &passenger),
             time_step_s: default_time_step_s(&controller),
             controller,
             criteria: Criteria::default(),
@@ -149,12 +161,17 @@ impl Scenario {
             a.passive_damping_nms_per_rad,
             "use 0 or more N·m·s/rad",
         )?;
-        if let Some(t) = a.max_torque_nm {
-            positive(
-                "ankle.max_torque_nm",
-                t,
-                "a strength limit in N·m, e.g. 200, or \"none\" for no limit (omitting it keeps the default 200)",
-            )?;
+        for (key, limit) in [
+            ("ankle.max_plantarflexion_nm", a.max_plantarflexion_nm),
+            ("ankle.max_dorsiflexion_nm", a.max_dorsiflexion_nm),
+        ] {
+            if let Some(t) = limit {
+                positive(
+                    key,
+                    t,
+                    "a strength limit in N·m, e.g. 200, or \"none\" for no limit (omitting it keeps the model's)",
+                )?;
+            }
         }
         positive(
             "ankle.toe_m",
@@ -198,6 +215,28 @@ impl Scenario {
                         "must lie between 0 and 1",
                         "use 0 (vehicle vertical, the default) up to 1 (gravito-inertial vertical)",
                     ));
+                }
+                non_negative(
+                    "model.lean_time_constant_s",
+                    pd.lean_time_constant_s,
+                    "a time constant in s, e.g. 1.0, or 0 to follow the gravito-inertial vertical at once",
+                )?;
+                non_negative(
+                    "model.gain_growth_per_rad",
+                    pd.gain_growth_per_rad,
+                    "use 0 (constant gains) or more, in 1/rad",
+                )?;
+                if let Some(act) = &pd.activation {
+                    positive(
+                        "model.activation_radps",
+                        act.natural_frequency_radps,
+                        "an activation natural frequency in rad/s, e.g. 16.8, or \"none\"",
+                    )?;
+                    positive(
+                        "model.activation_damping_ratio",
+                        act.damping_ratio,
+                        "an activation damping ratio, e.g. 0.99",
+                    )?;
                 }
                 if pd.delay_s > 0.0 && self.time_step_s > pd.delay_s {
                     return Err(InvalidParameter::new(
@@ -279,6 +318,13 @@ impl Scenario {
             self.initial.omega_radps,
             "an initial tilt rate in rad/s, e.g. 0.0",
         )?;
+        if let Some(t) = self.initial.ankle_torque_nm {
+            finite(
+                "initial.ankle_torque_nm",
+                t,
+                "an ankle torque in N·m, e.g. 31, or omit it",
+            )?;
+        }
         Ok(())
     }
 

@@ -8,7 +8,8 @@
 //! file, the line where it can, the key, the value and the fix.
 
 use crate::ankle::Ankle;
-use crate::controller::{Controller, DelayedPd, ReportController};
+use crate::controller::{Activation, Controller, DelayedPd, ReportController};
+use crate::human_model::{HumanModel, HUMAN_MODELS};
 use crate::criteria::{Criteria, Criterion, ALL_CRITERIA};
 use crate::passenger::{
     Facing, Passenger, PassengerPreset, COM_HEIGHT_PER_STATURE, PASSENGER_PRESETS,
@@ -142,6 +143,8 @@ impl Override {
 pub struct LoadedScenario {
     /// The scenario.
     pub scenario: Scenario,
+    /// The human model its ankle and controller were built from (`[model]`).
+    pub model: HumanModel,
     /// Its name: `name` in the file, else the file's stem, the preset, or "default".
     pub name: String,
     /// The passenger, e.g. `male-50th` or `custom (70.0 kg, CoM 0.95 m)`.
@@ -370,6 +373,7 @@ const TOP_KEYS: &[&str] = &[
     "profile",
     "initial",
     "population",
+    "model",
 ];
 const PASSENGER_KEYS: &[&str] = &[
     "preset",
@@ -383,8 +387,25 @@ const ANKLE_KEYS: &[&str] = &[
     "passive_stiffness_nm_per_rad",
     "passive_damping_nms_per_rad",
     "max_torque_nm",
+    "max_plantarflexion_nm",
+    "max_dorsiflexion_nm",
     "toe_m",
     "heel_m",
+];
+const MODEL_KEYS: &[&str] = &[
+    "name",
+    "gain_per_mgl",
+    "damping_per_mgl_s",
+    "delay_s",
+    "passive_stiffness_per_mgl",
+    "passive_damping_per_mgl_s",
+    "max_plantarflexion_nm",
+    "max_dorsiflexion_nm",
+    "activation_radps",
+    "activation_damping_ratio",
+    "lean_weight",
+    "lean_time_constant_s",
+    "gain_growth_per_rad",
 ];
 const PD_KEYS: &[&str] = &[
     "kind",
@@ -415,7 +436,7 @@ const PRESET_OVERRIDE_KEYS: &[&str] = &[
     "peak_mps2",
     "hold_s",
 ];
-const INITIAL_KEYS: &[&str] = &["theta_rad", "omega_radps"];
+const INITIAL_KEYS: &[&str] = &["theta_rad", "omega_radps", "ankle_torque_nm"];
 
 /// Every key of the format, dotted, for "did you mean" across sections.
 pub fn all_keys() -> Vec<String> {
@@ -431,6 +452,7 @@ pub fn all_keys() -> Vec<String> {
         ("profile", SAMPLES_KEYS),
         ("profile", PRESET_KEYS),
         ("initial", INITIAL_KEYS),
+        ("model", MODEL_KEYS),
     ] {
         for k in list {
             let dotted = format!("{section}.{k}");
@@ -552,6 +574,19 @@ impl<'a> Section<'a> {
         }
     }
 
+    /// A strength-like value: a number, or "none" for unlimited. `None`: not given.
+    fn limit(&self, k: &str) -> Result<Option<Option<f64>>, FileError> {
+        match self.table.get(k) {
+            Some(Value::String(x)) if x == "none" => Ok(Some(None)),
+            Some(Value::String(x)) => Err(self.err(
+                k,
+                format!("expected a number or \"none\", found the string \"{x}\""),
+                &format!("write {k} = 200.0, or \"none\""),
+            )),
+            _ => Ok(self.f64(k)?.map(Some)),
+        }
+    }
+
     fn required_f64(&self, k: &str, what: &str) -> Result<f64, FileError> {
         self.f64(k)?.ok_or_else(|| {
             self.err(
@@ -634,8 +669,10 @@ fn resolve(
     top.str("name")?;
     top.str("description")?;
     let (passenger, passenger_label) = resolve_passenger(ctx, section(ctx, table, "passenger")?)?;
-    let ankle = resolve_ankle(section(ctx, table, "ankle")?, &passenger)?;
-    let controller = resolve_controller(section(ctx, table, "controller")?, &passenger)?;
+    let model = resolve_model(section(ctx, table, "model")?)?;
+    let ankle = resolve_ankle(section(ctx, table, "ankle")?, &model, &passenger)?;
+    let controller =
+        resolve_controller(section(ctx, table, "controller")?, &model, &passenger)?;
     let criteria = resolve_criteria(section(ctx, table, "criteria")?)?;
     let mut warnings = Vec::new();
     let (profile, profile_label) = resolve_profile(
@@ -650,6 +687,7 @@ fn resolve(
             InitialState {
                 theta_rad: s.f64("theta_rad")?.unwrap_or(0.0),
                 omega_radps: s.f64("omega_radps")?.unwrap_or(0.0),
+                ankle_torque_nm: s.f64("ankle_torque_nm")?,
             }
         }
     };
@@ -696,6 +734,7 @@ fn resolve(
     })?;
     Ok(LoadedScenario {
         scenario,
+        model,
         name: String::new(),
         passenger_label,
         profile_label,
@@ -767,8 +806,66 @@ fn resolve_passenger(ctx: &Ctx, s: Option<Section>) -> Result<(Passenger, String
     Ok((p, label))
 }
 
-fn resolve_ankle(s: Option<Section>, passenger: &Passenger) -> Result<Ankle, FileError> {
-    let mut a = Ankle::default_for(passenger);
+fn resolve_model(s: Option<Section>) -> Result<HumanModel, FileError> {
+    let Some(s) = s else {
+        return Ok(HumanModel::default());
+    };
+    s.check_keys(MODEL_KEYS, "[model]")?;
+    let mut m = match s.str("name")? {
+        None => HumanModel::default(),
+        Some(name) => HumanModel::find(name).ok_or_else(|| {
+            s.err(
+                "name",
+                format!("no human model `{name}`"),
+                &format!("use one of: {}", HUMAN_MODELS.join(", ")),
+            )
+        })?,
+    };
+    let before = m.clone();
+    for (k, field) in [
+        ("gain_per_mgl", &mut m.gain_per_mgl),
+        ("damping_per_mgl_s", &mut m.damping_per_mgl_s),
+        ("delay_s", &mut m.delay_s),
+        ("passive_stiffness_per_mgl", &mut m.passive_stiffness_per_mgl),
+        ("passive_damping_per_mgl_s", &mut m.passive_damping_per_mgl_s),
+        ("lean_weight", &mut m.lean_weight),
+        ("lean_time_constant_s", &mut m.lean_time_constant_s),
+        ("gain_growth_per_rad", &mut m.gain_growth_per_rad),
+    ] {
+        if let Some(v) = s.f64(k)? {
+            *field = v;
+        }
+    }
+    if let Some(v) = s.limit("max_plantarflexion_nm")? {
+        m.max_plantarflexion_nm = v;
+    }
+    if let Some(v) = s.limit("max_dorsiflexion_nm")? {
+        m.max_dorsiflexion_nm = v;
+    }
+    if let Some(v) = s.limit("activation_radps")? {
+        m.activation = v.map(|w| Activation {
+            natural_frequency_radps: w,
+            ..m.activation.unwrap_or_default()
+        });
+    }
+    if let Some(z) = s.f64("activation_damping_ratio")? {
+        m.activation = Some(Activation {
+            damping_ratio: z,
+            ..m.activation.unwrap_or_default()
+        });
+    }
+    if m != before {
+        m.name = format!("{} (modified)", before.name);
+    }
+    Ok(m)
+}
+
+fn resolve_ankle(
+    s: Option<Section>,
+    model: &HumanModel,
+    passenger: &Passenger,
+) -> Result<Ankle, FileError> {
+    let mut a = Ankle::of_model(model, passenger);
     let Some(s) = s else { return Ok(a) };
     s.check_keys(ANKLE_KEYS, "[ankle]")?;
     if let Some(v) = s.f64("passive_stiffness_nm_per_rad")? {
@@ -777,20 +874,23 @@ fn resolve_ankle(s: Option<Section>, passenger: &Passenger) -> Result<Ankle, Fil
     if let Some(v) = s.f64("passive_damping_nms_per_rad")? {
         a.passive_damping_nms_per_rad = v;
     }
-    match s.table.get("max_torque_nm") {
-        Some(Value::String(x)) if x == "none" => a.max_torque_nm = None,
-        Some(Value::String(x)) => {
+    // One symmetric limit, then either direction on its own.
+    if let Some(v) = s.limit("max_torque_nm")? {
+        if let Some(t) = v.filter(|t| !(t.is_finite() && *t > 0.0)) {
             return Err(s.err(
                 "max_torque_nm",
-                format!("expected a number or \"none\", found the string \"{x}\""),
-                "write max_torque_nm = 200.0, or \"none\" for no limit",
-            ))
+                format!("{t} must be greater than 0"),
+                "a strength limit in N·m, e.g. 200, or \"none\" for no limit",
+            ));
         }
-        _ => {
-            if let Some(v) = s.f64("max_torque_nm")? {
-                a.max_torque_nm = Some(v);
-            }
-        }
+        a.max_plantarflexion_nm = v;
+        a.max_dorsiflexion_nm = v;
+    }
+    if let Some(v) = s.limit("max_plantarflexion_nm")? {
+        a.max_plantarflexion_nm = v;
+    }
+    if let Some(v) = s.limit("max_dorsiflexion_nm")? {
+        a.max_dorsiflexion_nm = v;
     }
     if let Some(v) = s.f64("toe_m")? {
         a.toe_m = v;
@@ -801,9 +901,13 @@ fn resolve_ankle(s: Option<Section>, passenger: &Passenger) -> Result<Ankle, Fil
     Ok(a)
 }
 
-fn resolve_controller(s: Option<Section>, passenger: &Passenger) -> Result<Controller, FileError> {
+fn resolve_controller(
+    s: Option<Section>,
+    model: &HumanModel,
+    passenger: &Passenger,
+) -> Result<Controller, FileError> {
     let Some(s) = s else {
-        return Ok(Controller::default_for(passenger));
+        return Ok(Controller::DelayedPd(DelayedPd::of_model(model, passenger)));
     };
     match s.str("kind")?.unwrap_or("delayed-pd") {
         "none" => {
@@ -812,7 +916,7 @@ fn resolve_controller(s: Option<Section>, passenger: &Passenger) -> Result<Contr
         }
         "delayed-pd" => {
             s.check_keys(PD_KEYS, "[controller] with kind = \"delayed-pd\"")?;
-            let d = DelayedPd::default_for(passenger);
+            let d = DelayedPd::of_model(model, passenger);
             Ok(Controller::DelayedPd(DelayedPd {
                 gain_nm_per_rad: s.f64("gain_nm_per_rad")?.unwrap_or(d.gain_nm_per_rad),
                 damping_nms_per_rad: s
@@ -821,6 +925,7 @@ fn resolve_controller(s: Option<Section>, passenger: &Passenger) -> Result<Contr
                 delay_s: s.f64("delay_s")?.unwrap_or(d.delay_s),
                 onset_s: s.f64("onset_s")?.unwrap_or(d.onset_s),
                 lean_weight: s.f64("lean_weight")?.unwrap_or(d.lean_weight),
+                ..d
             }))
         }
         "report" => {

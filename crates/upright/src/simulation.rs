@@ -60,7 +60,17 @@ pub struct Observation {
     pub fz_n: f64,
     /// Extrapolated centre of mass \[m\].
     pub xcom_m: f64,
+    /// Rate of the controller's internal state [`Inner`].
+    pub inner_rate: Inner,
 }
+
+/// The controller's internal state: the active torque τ_a \[N·m\] and its rate
+/// \[N·m/s\] (activation dynamics, eq. M11), and the lean filter's output r \[rad\]
+/// (eq. M10). All zero, and constant, for a controller without them.
+pub type Inner = [f64; 3];
+const ACT: usize = 0;
+const ACT_RATE: usize = 1;
+const LEAN: usize = 2;
 
 /// What [`Model::torques`] computes.
 #[derive(Debug, Clone, Copy)]
@@ -73,6 +83,7 @@ struct Torques {
     ankle_nm: f64,
     alpha_radps2: f64,
     sc: (f64, f64),
+    inner_rate: Inner,
 }
 
 /// The scenario turned into the constants the inner loop needs.
@@ -82,8 +93,12 @@ pub struct Model<'a> {
     facing_sign: f64,
     stiffness: f64,
     damping: f64,
-    max_torque: f64,
+    /// Strength towards the toe and towards the heel \[N·m\].
+    max_plantar: f64,
+    max_dorsi: f64,
     controller: &'a Controller,
+    /// The active torque before the controller's onset \[N·m\].
+    hold_nm: f64,
     /// When the controller starts to act \[s\].
     controller_onset_s: f64,
     profile: CompiledProfile<'a>,
@@ -109,8 +124,13 @@ impl<'a> Model<'a> {
             facing_sign: s.passenger.facing.sign(),
             stiffness: s.ankle.passive_stiffness_nm_per_rad,
             damping: s.ankle.passive_damping_nms_per_rad,
-            max_torque: s.ankle.max_torque_nm.unwrap_or(f64::INFINITY),
+            max_plantar: s.ankle.strength_nm().0,
+            max_dorsi: s.ankle.strength_nm().1,
             controller: &s.controller,
+            hold_nm: s.initial.ankle_torque_nm.map_or(0.0, |t| {
+                t - (s.ankle.passive_stiffness_nm_per_rad * s.initial.theta_rad
+                    + s.ankle.passive_damping_nms_per_rad * s.initial.omega_radps)
+            }),
             controller_onset_s,
             profile: s.profile.compile(),
             toe_m: s.ankle.toe_m,
@@ -125,8 +145,8 @@ impl<'a> Model<'a> {
         &self.body
     }
 
-    /// The ankle torques and θ̈ at time `t` (one-sided limit `side`) in state (θ, ω):
-    /// all an RK4 stage needs. Returns (a, a_b, passive, active demand, ankle, θ̈, sin/cos).
+    /// The ankle torques, θ̈ and the rate of the internal state at time `t` (one-sided
+    /// limit `side`) in state (θ, ω, x): all an RK4 stage needs.
     #[inline]
     fn torques(
         &self,
@@ -134,6 +154,7 @@ impl<'a> Model<'a> {
         side: Side,
         theta: f64,
         omega: f64,
+        x: &Inner,
         history: &mut History,
     ) -> Torques {
         let accel_mps2 = self.profile.accel_mps2(t, side);
@@ -141,33 +162,53 @@ impl<'a> Model<'a> {
         let passive_nm = self.stiffness * theta + self.damping * omega;
         let on =
             t > self.controller_onset_s || (t == self.controller_onset_s && side == Side::Right);
-        let active_demand_nm = if !on {
-            0.0
-        } else {
-            match self.controller {
-                Controller::None => 0.0,
-                Controller::DelayedPd(pd) => {
-                    let (th_d, om_d) = if pd.delay_s > 0.0 {
+        let mut inner_rate = [0.0; 3];
+        let active_demand_nm = match self.controller {
+            Controller::None => self.hold_nm,
+            Controller::Report(r) => {
+                if on {
+                    r.gain_nm_per_rad(theta, omega) * theta
+                } else {
+                    self.hold_nm
+                }
+            }
+            Controller::DelayedPd(pd) => {
+                // The gravito-inertial vertical, sensed with the delay (eq. M10).
+                let lean_input = || {
+                    let a_b_d = self.facing_sign * self.profile.accel_mps2(t - pd.delay_s, side);
+                    (a_b_d / GRAVITY_MPS2).atan()
+                };
+                let reference = if pd.lean_weight == 0.0 {
+                    0.0
+                } else if pd.lean_time_constant_s > 0.0 {
+                    inner_rate[LEAN] = (lean_input() - x[LEAN]) / pd.lean_time_constant_s;
+                    pd.lean_weight * x[LEAN]
+                } else {
+                    pd.lean_weight * lean_input()
+                };
+                let command = if on {
+                    let delayed = if pd.delay_s > 0.0 {
                         history.at(t - pd.delay_s)
                     } else {
                         (theta, omega)
                     };
-                    // Reference posture (eq. M8): a lean towards the gravito-inertial
-                    // vertical, sensed with the same delay.
-                    let reference = if pd.lean_weight != 0.0 {
-                        let a_b_d =
-                            self.facing_sign * self.profile.accel_mps2(t - pd.delay_s, side);
-                        pd.lean_weight * (a_b_d / GRAVITY_MPS2).atan()
-                    } else {
-                        0.0
-                    };
-                    pd.gain_nm_per_rad * (th_d - reference) + pd.damping_nms_per_rad * om_d
+                    pd.command_nm(delayed, reference, self.stiffness)
+                } else {
+                    self.hold_nm
+                };
+                match &pd.activation {
+                    None => command,
+                    Some(act) => {
+                        let command = command.clamp(-self.max_dorsi, self.max_plantar);
+                        inner_rate[ACT] = x[ACT_RATE];
+                        inner_rate[ACT_RATE] = act.torque_acceleration(command, x[ACT], x[ACT_RATE]);
+                        x[ACT]
+                    }
                 }
-                Controller::Report(r) => r.gain_nm_per_rad(theta, omega) * theta,
             }
         };
         let demand_nm = passive_nm + active_demand_nm;
-        let ankle_nm = demand_nm.clamp(-self.max_torque, self.max_torque);
+        let ankle_nm = demand_nm.clamp(-self.max_dorsi, self.max_plantar);
         let sc = dynamics::sin_cos(theta);
         let alpha_radps2 =
             dynamics::angular_acceleration_radps2(&self.body, sc, accel_body_mps2, ankle_nm);
@@ -180,13 +221,40 @@ impl<'a> Model<'a> {
             ankle_nm,
             alpha_radps2,
             sc,
+            inner_rate,
         }
     }
 
-    /// θ̈ \[rad/s²\] at time `t` in state (θ, ω): the right-hand side of eq. M1.
+    /// The internal state at t = 0: the active torque at its hold value, at rest, and
+    /// the lean filter settled on the gravito-inertial vertical of the start.
+    pub fn initial_inner(&self) -> Inner {
+        let mut x = [0.0; 3];
+        if let Controller::DelayedPd(pd) = self.controller {
+            if pd.activation.is_some() {
+                x[ACT] = self.hold_nm;
+            }
+            if pd.lean_weight != 0.0 && pd.lean_time_constant_s > 0.0 {
+                let a_b = self.facing_sign * self.profile.accel_mps2(-pd.delay_s, Side::Right);
+                x[LEAN] = (a_b / GRAVITY_MPS2).atan();
+            }
+        }
+        x
+    }
+
+    /// θ̈ \[rad/s²\] (the right-hand side of eq. M1) and the internal state's rate at
+    /// time `t` in state (θ, ω, x).
     #[inline]
-    pub fn alpha(&self, t: f64, side: Side, theta: f64, omega: f64, history: &mut History) -> f64 {
-        self.torques(t, side, theta, omega, history).alpha_radps2
+    pub fn rates(
+        &self,
+        t: f64,
+        side: Side,
+        theta: f64,
+        omega: f64,
+        x: &Inner,
+        history: &mut History,
+    ) -> (f64, Inner) {
+        let q = self.torques(t, side, theta, omega, x, history);
+        (q.alpha_radps2, q.inner_rate)
     }
 
     /// Evaluates the model at time `t` (one-sided limit `side`) in state (θ, ω):
@@ -198,9 +266,10 @@ impl<'a> Model<'a> {
         side: Side,
         theta: f64,
         omega: f64,
+        x: &Inner,
         history: &mut History,
     ) -> Observation {
-        let q = self.torques(t, side, theta, omega, history);
+        let q = self.torques(t, side, theta, omega, x, history);
         Observation {
             accel_mps2: q.accel_mps2,
             accel_body_mps2: q.accel_body_mps2,
@@ -211,6 +280,7 @@ impl<'a> Model<'a> {
             alpha_radps2: q.alpha_radps2,
             fz_n: dynamics::vertical_force_n(&self.body, q.sc, omega, q.alpha_radps2),
             xcom_m: dynamics::xcom_m(&self.body, q.sc, omega, q.accel_body_mps2),
+            inner_rate: q.inner_rate,
         }
     }
 
@@ -229,8 +299,8 @@ impl<'a> Model<'a> {
             ),
             Criterion::Xcom => (o.xcom_m - self.toe_m, -o.xcom_m - self.heel_m),
             Criterion::Torque => (
-                o.demand_nm - self.max_torque,
-                -o.demand_nm - self.max_torque,
+                o.demand_nm - self.max_plantar,
+                -o.demand_nm - self.max_dorsi,
             ),
         }
     }
@@ -245,7 +315,7 @@ impl<'a> Model<'a> {
             ),
             Criterion::Cop => (&p.cop_m, self.toe_m, self.heel_m),
             Criterion::Xcom => (&p.xcom_m, self.toe_m, self.heel_m),
-            Criterion::Torque => (&p.torque_demand_nm, self.max_torque, self.max_torque),
+            Criterion::Torque => (&p.torque_demand_nm, self.max_plantar, self.max_dorsi),
         };
         let (hi, lo) = (range.max.value, range.min.value);
         ((hi / fwd).max(0.0), (-lo / bwd).max(0.0))
@@ -376,7 +446,8 @@ pub fn simulate_in(
         alpha_right: 0.0,
         inv_h: 0.0,
     });
-    let mut obs = model.observe(0.0, Side::Right, theta, omega, history);
+    let mut inner = model.initial_inner();
+    let mut obs = model.observe(0.0, Side::Right, theta, omega, &inner, history);
     {
         let n0 = history.last_mut();
         n0.alpha_left = obs.alpha_radps2;
@@ -448,18 +519,20 @@ pub fn simulate_in(
             .nodes()
             .last()
             .expect("history starts with the initial state");
-        let (th1, om1) = rk4_step(
+        let (th1, om1, inner1) = rk4_step(
             t,
             t1,
             (theta, omega),
-            obs.alpha_radps2,
-            |tt, side, th, om| model.alpha(tt, side, th, om, history),
+            inner,
+            (obs.alpha_radps2, obs.inner_rate),
+            |tt, side, th, om, x| model.rates(tt, side, th, om, x, history),
         );
         // A run stops when |θ| reaches 90°, so one step past 180° (or a non-finite
         // state or torque) is the integrator failing, not the passenger falling.
-        let obs_left = model.observe(t1, Side::Left, th1, om1, history);
+        let obs_left = model.observe(t1, Side::Left, th1, om1, &inner1, history);
         let sane = th1.abs() <= std::f64::consts::PI
             && om1.is_finite()
+            && inner1.iter().all(|v| v.is_finite())
             && obs_left.demand_nm.is_finite()
             && obs_left.fz_n.is_finite()
             && obs_left.xcom_m.is_finite();
@@ -479,6 +552,12 @@ pub fn simulate_in(
             inv_h: 0.0,
         };
         history.push(end);
+        // The internal state between the step's ends, for locating crossings: cubic
+        // Hermite from its values and rates at both ends, like θ and ω.
+        let (t0, x0, dx0, dx1) = (t, inner, obs.inner_rate, obs_left.inner_rate);
+        let dense_inner = move |tau: f64| -> Inner {
+            std::array::from_fn(|i| history::hermite(t0, t1, x0[i], dx0[i], inner1[i], dx1[i], tau))
+        };
 
         // Criteria over (t, t1]. Fast path: no signal reached zero in this step.
         let mut fired = false;
@@ -509,7 +588,8 @@ pub fn simulate_in(
                         locate_crossing(
                             |tau| {
                                 let (th, om) = history::interpolate(&start, &end, tau);
-                                let o = model.observe(tau, Side::Right, th, om, history);
+                                let x = dense_inner(tau);
+                                let o = model.observe(tau, Side::Right, th, om, &x, history);
                                 let (sf, sb) = model.signals(c, th, &o);
                                 if sign == 0 {
                                     sf
@@ -535,12 +615,13 @@ pub fn simulate_in(
                     });
                     crossed += 1;
                     if foot_off.is_none() && step_foot_off.as_ref().is_none_or(|x| tc < x.0) {
-                        let (th, om) = if tc <= t {
-                            (start.theta, start.omega)
+                        let (th, om, x) = if tc <= t {
+                            (start.theta, start.omega, inner)
                         } else {
-                            history::interpolate(&start, &end, tc)
+                            let (th, om) = history::interpolate(&start, &end, tc);
+                            (th, om, dense_inner(tc))
                         };
-                        let o = model.observe(tc, Side::Right, th, om, history);
+                        let o = model.observe(tc, Side::Right, th, om, &x, history);
                         step_foot_off = Some((tc, c, direction, th, om, o));
                     }
                 }
@@ -556,7 +637,7 @@ pub fn simulate_in(
 
         // The right limit at a breakpoint, for the next step and the record.
         obs = if at_bp {
-            let o = model.observe(t1, Side::Right, th1, om1, history);
+            let o = model.observe(t1, Side::Right, th1, om1, &inner1, history);
             history.last_mut().alpha_right = o.alpha_radps2;
             let was_balanced = foot_off.is_none();
             for (k, &c) in enabled.iter().enumerate() {
@@ -592,6 +673,7 @@ pub fn simulate_in(
         }
         t = t1;
         theta = th1;
+        inner = inner1;
         omega = om1;
         // The run ends when the body reaches 90° or the feet unload; the instant is
         // located inside the step like a criterion's, for `Outcome::Fell`.
@@ -612,7 +694,8 @@ pub fn simulate_in(
             end_reason = EndReason::Unloaded;
             let mut unloading = |tau: f64| {
                 let (th, om) = history::interpolate(&start, &end, tau);
-                -model.observe(tau, Side::Right, th, om, history).fz_n
+                let x = dense_inner(tau);
+                -model.observe(tau, Side::Right, th, om, &x, history).fz_n
             };
             let g0 = unloading(start.t);
             fell_s = if g0 >= 0.0 {

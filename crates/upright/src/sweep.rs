@@ -348,7 +348,10 @@ impl Fast {
             (PdOnset, _, Controller::DelayedPd(pd)) => pd.onset_s = x,
             (PassiveK, _, _) => s.ankle.passive_stiffness_nm_per_rad = x,
             (PassiveB, _, _) => s.ankle.passive_damping_nms_per_rad = x,
-            (MaxTorque, _, _) => s.ankle.max_torque_nm = Some(x),
+            (MaxTorque, _, _) => {
+                s.ankle.max_plantarflexion_nm = Some(x);
+                s.ankle.max_dorsiflexion_nm = Some(x);
+            }
             (Toe, _, _) => s.ankle.toe_m = x,
             (Heel, _, _) => s.ankle.heel_m = x,
             (ForwardLimit, _, _) => s.criteria.forward_limit_rad = x.to_radians(),
@@ -695,7 +698,8 @@ pub fn peer_case_scenario(c: &[f64; 20]) -> Scenario {
         ankle: Ankle {
             passive_stiffness_nm_per_rad: c[4],
             passive_damping_nms_per_rad: c[5],
-            max_torque_nm: Some(c[6]),
+            max_plantarflexion_nm: Some(c[6]),
+            max_dorsiflexion_nm: Some(c[6]),
             toe_m: c[7],
             heel_m: c[8],
         },
@@ -705,6 +709,9 @@ pub fn peer_case_scenario(c: &[f64; 20]) -> Scenario {
             delay_s: c[11],
             onset_s: 0.0,
             lean_weight: 0.0,
+            lean_time_constant_s: 0.0,
+            gain_growth_per_rad: 0.0,
+            activation: None,
         }),
         criteria,
         profile: Profile::Trapezoid(Trapezoid {

@@ -68,7 +68,7 @@ pub(crate) fn load_population(
     loaded: &upright::scenario_file::LoadedScenario,
     groups: &[String],
 ) -> CliResult<Population> {
-    let mut p = Population::from_scenario_table(&loaded.table)?;
+    let mut p = Population::from_scenario_table(&loaded.table, &loaded.model)?;
     p.select(groups)?;
     Ok(p)
 }
@@ -86,7 +86,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
     let base = &loaded.scenario;
     let names = population.group_names();
     let header = format!(
-        "case,group,facing,stature_m,mass_kg,max_torque_nm,delay_s,gain_nm_per_rad,damping_nms_per_rad,toe_m,heel_m,{OUTCOME_COLUMNS}\n"
+        "case,group,facing,stature_m,mass_kg,max_plantarflexion_nm,max_dorsiflexion_nm,delay_s,gain_nm_per_rad,damping_nms_per_rad,toe_m,heel_m,{OUTCOME_COLUMNS}\n"
     );
     let mut summary = Summary::new(names.clone());
     let mut tally = Tally::default();
@@ -106,12 +106,13 @@ pub fn run(args: &PopulationArgs) -> CliResult {
                 _ => (f64::NAN, f64::NAN),
             };
             let line = format!(
-                "{i},{},{},{},{},{},{},{},{},{},{},{}\n",
+                "{i},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                 field(&names[person.group]),
                 person.facing.name(),
                 num(person.stature_m),
                 num(person.mass_kg),
-                num(person.max_torque_nm),
+                num(person.max_plantarflexion_nm),
+                num(person.max_dorsiflexion_nm),
                 num(person.delay_s),
                 num(gain),
                 num(damping),
