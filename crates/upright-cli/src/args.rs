@@ -43,6 +43,52 @@ pub enum Command {
     ///
     /// Example: upright envelope scenarios/default.toml --jerk 1:12:12 --population 0.95 --group female-60+ --plot figs
     Envelope(EnvelopeArgs),
+    /// The lean-and-release test (Robinovitch et al. 2002): the largest forward lean
+    /// a released passenger recovers from with the ankles alone, and the torque's
+    /// onset, peak and rate there.
+    ///
+    /// Example: upright release --set passenger.preset=female-50th --json
+    Release(ReleaseArgs),
+    /// Fit scenario keys (the human model) to a calibration dataset; prints the
+    /// per-case table and scores, and writes the fitted model as a scenario overlay.
+    ///
+    /// Example: upright calibrate data/calibration/default.toml --output calibrated.toml
+    Calibrate(CalibrateArgs),
+}
+
+/// Arguments of `upright release`.
+#[derive(Debug, clap::Args)]
+pub struct ReleaseArgs {
+    /// Scenario file (TOML) with a held start; the built-in `lean-release` preset
+    /// when absent.
+    pub scenario: Option<PathBuf>,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Override a scenario key; repeatable. Example: --set model.delay_s=0.12
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Arguments of `upright calibrate`.
+#[derive(Debug, clap::Args)]
+pub struct CalibrateArgs {
+    /// Calibration dataset (TOML, docs/calibration.md). Example: data/calibration/default.toml
+    pub dataset: PathBuf,
+    /// A free key and its box, KEY=LO:HI; repeatable; replaces the dataset's own
+    /// `[fit]` table. Example: --fit model.gain_per_mgl=1:5
+    #[arg(long, value_name = "KEY=LO:HI")]
+    pub fit: Vec<String>,
+    /// Write the fitted keys as a scenario overlay (TOML) that every command takes
+    /// as its scenario file. Example: --output calibrated.toml
+    #[arg(long, value_name = "FILE.toml")]
+    pub output: Option<PathBuf>,
+    /// Also run leave-one-out cross-validation over the fit cases.
+    #[arg(long)]
+    pub cross_validate: bool,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Options shared by the sweep commands: threads, output, figures.

@@ -23,5 +23,7 @@ pub fn run(cli: &Cli) -> CliResult {
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Population(a) => commands::population::run(a),
         Command::Envelope(a) => commands::envelope::run(a),
+        Command::Release(a) => commands::release::run(a),
+        Command::Calibrate(a) => commands::calibrate::run(a),
     }
 }

@@ -25,7 +25,7 @@ pub enum Controller {
 ///
 /// ```text
 /// e(t)     = θ(t−d) − θ_ref(t)                               tilt error, sensed d ago
-/// u(t)     = K_a·(1 + c·|e|)·e + D_a·ω(t−d) − K·θ_ref(t)     neural command   (M8)
+/// u(t)     = K_a·(1 + c·|e|)·e + D_a·ω(t−d) + K_acc·θ̈(t−d) − K·θ_ref(t)    (M8)
 /// θ_ref(t) = w·r(t),  τ_lean·ṙ = atan(a_b(t−d)/g) − r         reference        (M10)
 /// τ̈_a + 2ζω_a·τ̇_a + ω_a²·τ_a = ω_a²·u                         activation       (M11)
 /// ```
@@ -57,6 +57,9 @@ pub struct DelayedPd {
     pub lean_time_constant_s: f64,
     /// Growth c \[1/rad\] of the stiffness with the tilt error: K_a·(1 + c·|e|).
     pub gain_growth_per_rad: f64,
+    /// Acceleration feedback gain K_acc \[N·m·s²/rad\] on θ̈(t−d) (Welch & Ting 2009:
+    /// delayed feedback of CoM acceleration, velocity and position); 0: none.
+    pub accel_gain_nms2_per_rad: f64,
     /// Muscle activation dynamics; `None`: the torque follows the command at once.
     pub activation: Option<Activation>,
 }
@@ -111,6 +114,7 @@ impl DelayedPd {
             lean_weight: model.lean_weight,
             lean_time_constant_s: model.lean_time_constant_s,
             gain_growth_per_rad: model.gain_growth_per_rad,
+            accel_gain_nms2_per_rad: model.accel_gain_per_mgl_s2 * mgl,
             activation: model.activation,
         }
     }

@@ -91,6 +91,31 @@ impl History {
         &self.nodes
     }
 
+    /// θ̈ at time `t` \[rad/s²\]: linear between the one-sided values at the nodes
+    /// (second-order accurate; used only by the acceleration feedback). Before the
+    /// first node 0 (at rest), at or after the last node its left value.
+    #[inline]
+    pub fn alpha_at(&mut self, t: f64) -> f64 {
+        let nodes = &self.nodes;
+        if t <= nodes[0].t {
+            return 0.0;
+        }
+        let last = nodes.len() - 1;
+        let mut i = self.hint.min(last);
+        while i < last && nodes[i + 1].t <= t {
+            i += 1;
+        }
+        while nodes[i].t > t {
+            i -= 1;
+        }
+        if i == last {
+            return nodes[last].alpha_left;
+        }
+        let (a, b) = (&nodes[i], &nodes[i + 1]);
+        let s = (t - a.t) / (b.t - a.t);
+        a.alpha_right + s * (b.alpha_left - a.alpha_right)
+    }
+
     /// θ and ω at time `t`. Before the first node the first node's state is held
     /// (the passenger was at rest in that state); at or after the last node, the
     /// last node's state.

@@ -43,6 +43,8 @@ pub struct HumanModel {
     pub lean_time_constant_s: f64,
     /// Stiffness growth with the error c \[1/rad\].
     pub gain_growth_per_rad: f64,
+    /// Acceleration feedback gain K_acc as a multiple of M·g·L \[s²\].
+    pub accel_gain_per_mgl_s2: f64,
 }
 
 /// Quiet-stance proportional gain as a multiple of M·g·L: 1.44, the mean of two
@@ -91,6 +93,7 @@ impl HumanModel {
             lean_weight: 0.0,
             lean_time_constant_s: 0.0,
             gain_growth_per_rad: 0.0,
+            accel_gain_per_mgl_s2: 0.0,
         }
     }
 
@@ -115,6 +118,7 @@ impl HumanModel {
             lean_weight: 1.0,
             lean_time_constant_s: f.lean_time_constant_s,
             gain_growth_per_rad: 0.0,
+            accel_gain_per_mgl_s2: f.accel_gain_per_mgl_s2,
         }
     }
 
@@ -148,13 +152,16 @@ pub struct CalibratedFit {
     pub activation_radps: f64,
     /// `model.lean_time_constant_s`.
     pub lean_time_constant_s: f64,
+    /// `model.accel_gain_per_mgl_s2`.
+    pub accel_gain_per_mgl_s2: f64,
 }
 
 /// The shipped fit (regenerate with `upright calibrate data/calibration/default.toml`).
 pub const CALIBRATED_FIT: CalibratedFit = CalibratedFit {
-    gain_per_mgl: 2.5,
-    damping_per_mgl_s: 0.6,
-    delay_s: 0.1,
-    activation_radps: 16.8,
-    lean_time_constant_s: 1.0,
+    gain_per_mgl: 1.5314966952024598,
+    damping_per_mgl_s: 0.5520073463266514,
+    delay_s: 0.07976038446173858,
+    activation_radps: 15.773247924685535,
+    lean_time_constant_s: 0.22825152151097713,
+    accel_gain_per_mgl_s2: 0.0,
 };

@@ -22,6 +22,8 @@
 #![warn(missing_docs)]
 
 pub mod ankle;
+pub mod calibration;
+pub mod calibration_file;
 pub mod controller;
 pub mod criteria;
 pub mod dynamics;
@@ -35,6 +37,7 @@ pub mod passenger;
 pub mod population;
 pub mod profile;
 pub mod profile_csv;
+pub mod release;
 pub mod reference;
 pub mod report2021;
 pub mod scenario;

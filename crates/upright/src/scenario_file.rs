@@ -406,6 +406,7 @@ const MODEL_KEYS: &[&str] = &[
     "lean_weight",
     "lean_time_constant_s",
     "gain_growth_per_rad",
+    "accel_gain_per_mgl_s2",
 ];
 const PD_KEYS: &[&str] = &[
     "kind",
@@ -831,6 +832,7 @@ fn resolve_model(s: Option<Section>) -> Result<HumanModel, FileError> {
         ("lean_weight", &mut m.lean_weight),
         ("lean_time_constant_s", &mut m.lean_time_constant_s),
         ("gain_growth_per_rad", &mut m.gain_growth_per_rad),
+        ("accel_gain_per_mgl_s2", &mut m.accel_gain_per_mgl_s2),
     ] {
         if let Some(v) = s.f64(k)? {
             *field = v;

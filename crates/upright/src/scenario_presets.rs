@@ -42,4 +42,5 @@ pub const SCENARIO_PRESETS: &[ScenarioPreset] = &[
     preset!("report-2021-low-back"),
     preset!("report-2021-high-front"),
     preset!("report-2021-high-back"),
+    preset!("lean-release"),
 ];

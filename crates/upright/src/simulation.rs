@@ -113,6 +113,11 @@ impl<'a> Model<'a> {
     pub fn new(s: &'a Scenario) -> Model<'a> {
         let controller_onset_s = match &s.controller {
             Controller::None => f64::INFINITY,
+            // A held start (a tethered lean) is released at the onset, and the
+            // release is sensed one delay later.
+            Controller::DelayedPd(pd) if s.initial.ankle_torque_nm.is_some() => {
+                pd.onset_s + pd.delay_s
+            }
             Controller::DelayedPd(pd) => pd.onset_s,
             Controller::Report(r) => s
                 .profile
@@ -192,7 +197,12 @@ impl<'a> Model<'a> {
                     } else {
                         (theta, omega)
                     };
-                    pd.command_nm(delayed, reference, self.stiffness)
+                    let u = pd.command_nm(delayed, reference, self.stiffness);
+                    if pd.accel_gain_nms2_per_rad != 0.0 {
+                        u + pd.accel_gain_nms2_per_rad * history.alpha_at(t - pd.delay_s)
+                    } else {
+                        u
+                    }
                 } else {
                     self.hold_nm
                 };

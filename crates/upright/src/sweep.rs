@@ -711,6 +711,7 @@ pub fn peer_case_scenario(c: &[f64; 20]) -> Scenario {
             lean_weight: 0.0,
             lean_time_constant_s: 0.0,
             gain_growth_per_rad: 0.0,
+            accel_gain_nms2_per_rad: 0.0,
             activation: None,
         }),
         criteria,

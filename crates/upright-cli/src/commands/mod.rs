@@ -1,9 +1,11 @@
 //! One module per subcommand.
 
+pub mod calibrate;
 pub mod check;
 pub mod envelope;
 pub mod population;
 pub mod presets;
+pub mod release;
 pub mod reproduce;
 pub mod simulate;
 pub mod sweep;

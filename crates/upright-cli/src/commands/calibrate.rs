@@ -1,0 +1,130 @@
+//! `upright calibrate`: fit scenario keys to a calibration dataset.
+
+use crate::args::CalibrateArgs;
+use crate::atomic::write_atomic;
+use crate::error::{CliError, CliResult};
+use upright::calibration::{cross_validate, fit, FreeKey, Prediction, Role};
+use upright::calibration_file::{load_dataset, parse_free_key};
+
+fn table(predictions: &[Prediction]) -> String {
+    let mut out = format!(
+        "{:<36} {:<30} {:>10} {:>8} {:>10} {:>7}  role\n",
+        "case", "observed", "value", "sd", "predicted", "z"
+    );
+    for p in predictions {
+        out.push_str(&format!(
+            "{:<36} {:<30} {:>10.4} {:>8.4} {:>10.4} {:>7.2}  {}\n",
+            p.name,
+            p.observable,
+            p.observed,
+            p.sd,
+            p.predicted,
+            p.z,
+            match p.role {
+                Role::Fit => "fit",
+                Role::Check => "check",
+            }
+        ));
+    }
+    out
+}
+
+/// The fitted keys as a scenario overlay: `[section] key = value`.
+pub fn overlay_toml(values: &[(String, f64)], dataset: &std::path::Path) -> String {
+    let mut t = toml::Table::new();
+    for (key, v) in values {
+        let mut parts: Vec<&str> = key.split('.').collect();
+        let leaf = parts.pop().expect("a key");
+        let mut cur = &mut t;
+        for p in parts {
+            cur = cur
+                .entry(p.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .expect("a section");
+        }
+        cur.insert(leaf.to_string(), toml::Value::Float(*v));
+    }
+    format!(
+        "# Written by `upright calibrate {}` (upright {}).\n# Use it as the scenario file of any command (it lays the fitted keys over the\n# built-in default scenario), or copy its tables into yours.\npreset = \"default\"\n{}",
+        dataset.display(),
+        env!("CARGO_PKG_VERSION"),
+        toml::to_string(&t).expect("a table serialises")
+    )
+}
+
+/// Runs the command.
+pub fn run(args: &CalibrateArgs) -> CliResult {
+    let data = load_dataset(&args.dataset)?;
+    let keys: Vec<FreeKey> = if args.fit.is_empty() {
+        data.fit.clone()
+    } else {
+        args.fit
+            .iter()
+            .map(|f| parse_free_key(f).map_err(|e| CliError::Input(format!("--fit: {e}"))))
+            .collect::<CliResult<_>>()?
+    };
+    if keys.is_empty() {
+        return Err(CliError::Input(format!(
+            "{}: no free keys: fix: give --fit KEY=LO:HI, or a [fit] table in the dataset",
+            args.dataset.display()
+        )));
+    }
+    let show = !args.json;
+    let f = fit(&data, &data.cases, &keys, |i, n| {
+        if show && i < n {
+            eprint!("\rcalibrate: start {}/{n}", i + 1);
+        } else if show {
+            eprintln!("\rcalibrate: {n} starts done   ");
+        }
+    })
+    .map_err(|e| CliError::Input(e.to_string()))?;
+    let cv = if args.cross_validate {
+        Some(
+            cross_validate(&data, &keys, |i, n| {
+                if show && i < n {
+                    eprint!("\rcross-validate: {}/{n}", i + 1);
+                } else if show {
+                    eprintln!();
+                }
+            })
+            .map_err(|e| CliError::Input(e.to_string()))?,
+        )
+    } else {
+        None
+    };
+    if let Some(out) = &args.output {
+        write_atomic(out, overlay_toml(&f.values, &args.dataset).as_bytes())?;
+    }
+    if args.json {
+        let v = serde_json::json!({
+            "dataset": args.dataset.display().to_string(),
+            "values": f.values.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+            "objective": f.objective,
+            "score": f.score,
+            "evaluations": f.evaluations,
+            "cases": f.predictions,
+            "cross_validation": cv,
+        });
+        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        return Ok(());
+    }
+    println!("fitted ({} evaluations, objective {:.4}):", f.evaluations, f.objective);
+    for (k, v) in &f.values {
+        println!("  {k} = {v:.6}");
+    }
+    println!();
+    print!("{}", table(&f.predictions));
+    println!();
+    println!(
+        "fit score (RMS z, fit cases): {:.3}; check score (RMS z, check cases): {:.3}; prior: {:.3}",
+        f.score.fit_rms_z, f.score.check_rms_z, f.score.prior
+    );
+    if let Some(cv) = cv {
+        println!("\nleave-one-out (each fit case predicted by a fit without it):");
+        print!("{}", table(&cv));
+        let rms = (cv.iter().map(|p| p.z * p.z).sum::<f64>() / cv.len().max(1) as f64).sqrt();
+        println!("leave-one-out RMS z: {rms:.3}");
+    }
+    Ok(())
+}

@@ -1,0 +1,46 @@
+//! `upright release`: the lean-and-release test (Robinovitch et al. 2002).
+
+use crate::args::ReleaseArgs;
+use crate::error::CliResult;
+use crate::summary::describe_model;
+use upright::release::lean_release;
+use upright::scenario_file::load_str;
+
+/// Runs the command.
+pub fn run(args: &ReleaseArgs) -> CliResult {
+    let loaded = match &args.scenario {
+        Some(path) => super::simulate::load(Some(path), &args.set, None)?,
+        None => load_str(
+            "preset = \"lean-release\"\n",
+            None,
+            &super::simulate::parse_overrides(&args.set)?,
+        )?,
+    };
+    let s = &loaded.scenario;
+    let r = lean_release(s)?;
+    if args.json {
+        let v = serde_json::json!({
+            "scenario": loaded.name,
+            "model": loaded.model.name,
+            "largest_recoverable_lean_deg": r.largest_recoverable_lean_rad.to_degrees(),
+            "static_lean_limit_deg": r.static_lean_limit_rad.to_degrees(),
+            "torque_onset_s": r.torque_onset_s,
+            "peak_torque_nm": r.peak_torque_nm,
+            "peak_torque_rate_nmps": r.peak_torque_rate_nmps,
+        });
+        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        return Ok(());
+    }
+    println!("scenario   {} ({})", loaded.name, loaded.passenger_label);
+    println!("model      {}: {}", loaded.model.name, describe_model(s));
+    println!(
+        "largest recoverable lean  {:.2}° (static limit {:.2}°; Robinovitch et al. 2002: 5.9 ± 1.1°, static 14.9 ± 1.4°)",
+        r.largest_recoverable_lean_rad.to_degrees(),
+        r.static_lean_limit_rad.to_degrees()
+    );
+    println!(
+        "at that lean: torque onset {:.3} s after release (99 ± 13 ms), peak torque {:.1} N·m (116 ± 32), peak rate {:.0} N·m/s (372 ± 267)",
+        r.torque_onset_s, r.peak_torque_nm, r.peak_torque_rate_nmps
+    );
+    Ok(())
+}
