@@ -12,7 +12,8 @@ use upright::{
 #[test]
 fn delayed_pd_applies_the_delayed_state() {
     let mut s = reference::delayed_pd_braking();
-    s.ankle.max_torque_nm = None;
+    s.ankle.max_plantarflexion_nm = None;
+    s.ankle.max_dorsiflexion_nm = None;
     let Controller::DelayedPd(pd) = s.controller.clone() else {
         panic!()
     };
@@ -53,7 +54,8 @@ fn delayed_pd_is_silent_before_its_onset() {
 #[test]
 fn report_controller_stiffness_is_passive_then_grows() {
     let mut s = reference::delayed_pd_braking();
-    s.ankle.max_torque_nm = None;
+    s.ankle.max_plantarflexion_nm = None;
+    s.ankle.max_dorsiflexion_nm = None;
     s.ankle.passive_stiffness_nm_per_rad = upright::ankle::REPORT_STIFFNESS_NM_PER_RAD;
     let rc = ReportController::default();
     s.controller = Controller::Report(rc.clone());
@@ -187,7 +189,7 @@ fn runs_are_bit_identical() {
 #[test]
 fn no_criterion_fires_before_the_profile_starts() {
     for p in PROFILE_PRESETS {
-        let mut s = Scenario::new(upright::Passenger::male_50th(), p.profile());
+        let mut s = Scenario::of_model(&upright::HumanModel::quiet_stance(), upright::Passenger::male_50th(), p.profile());
         s.criteria = Criteria::new(&upright::criteria::ALL_CRITERIA);
         let start = s.profile.start_s().unwrap();
         let r = run(&s);
@@ -250,7 +252,7 @@ fn trapezoid_has_its_shape() {
 fn presets_resolve_and_run() {
     for p in PROFILE_PRESETS {
         assert_eq!(ProfilePreset::find(p.name).unwrap().name, p.name);
-        run(&Scenario::new(upright::Passenger::male_50th(), p.profile()));
+        run(&Scenario::of_model(&upright::HumanModel::quiet_stance(), upright::Passenger::male_50th(), p.profile()));
     }
     for p in upright::passenger::PASSENGER_PRESETS {
         let passenger = upright::passenger::PassengerPreset::find(p.name)
@@ -262,13 +264,15 @@ fn presets_resolve_and_run() {
 
 /// The lean weight w moves the steady posture towards the gravito-inertial vertical:
 /// under a constant floor acceleration the settled θ solves
-/// M·g·L·sin θ − M·L·a_b·cos θ = K·θ + K_a·(θ − w·atan(a_b/g)) (eqs. M1, M8), and with
-/// w = 1 the centre of pressure moves far back towards the ankle compared with w = 0.
+/// M·g·L·sin θ − M·L·a_b·cos θ = K·θ + K_a·(θ − θ_ref) − K·θ_ref, θ_ref = w·atan(a_b/g)
+/// (eqs. M1, M8, M10, the lean filter settled), and with w = 1 it is exactly
+/// atan(a_b/g), where the ankle carries no torque: the centre of pressure is at the
+/// ankle.
 #[test]
 fn lean_weight_settles_at_the_exact_equilibrium() {
     let mut cop = Vec::new();
     for w in [0.0, 0.5, 1.0] {
-        let mut s = Scenario::new(
+        let mut s = Scenario::of_model(&upright::HumanModel::quiet_stance(), 
             upright::Passenger::male_50th(),
             Profile::Step(upright::Step {
                 onset_s: 0.0,
@@ -276,7 +280,8 @@ fn lean_weight_settles_at_the_exact_equilibrium() {
                 duration_s: None,
             }),
         );
-        s.ankle.max_torque_nm = None;
+        s.ankle.max_plantarflexion_nm = None;
+        s.ankle.max_dorsiflexion_nm = None;
         s.criteria = Criteria::new(&[]);
         s.duration_s = 30.0;
         let Controller::DelayedPd(pd) = &mut s.controller else {
@@ -292,7 +297,8 @@ fn lean_weight_settles_at_the_exact_equilibrium() {
             let f = body.mgl_nm * th.sin()
                 - body.ml_kgm * a_b * th.cos()
                 - k * th
-                - ka * (th - reference);
+                - ka * (th - reference)
+                + k * reference;
             let df = body.mgl_nm * th.cos() + body.ml_kgm * a_b * th.sin() - k - ka;
             th -= f / df;
         }
@@ -303,8 +309,11 @@ fn lean_weight_settles_at_the_exact_equilibrium() {
             "w = {w}: settled {settled}, exact {th}"
         );
         cop.push(tr.cop_m.last().unwrap().abs());
+        if w == 1.0 {
+            assert!((settled - reference).abs() < 1e-9, "w = 1 settles on atan(a_b/g)");
+        }
     }
-    assert!(cop[2] < 0.3 * cop[0], "w = 1 unloads the toe: {cop:?}");
+    assert!(cop[2] < 1e-6, "w = 1: no ankle torque, the CoP at the ankle: {cop:?}");
     assert!(cop[0] > cop[1] && cop[1] > cop[2], "{cop:?}");
 }
 

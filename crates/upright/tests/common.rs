@@ -36,3 +36,13 @@ pub fn with_step(s: &Scenario, dt: f64) -> Scenario {
         ..s.clone()
     }
 }
+
+/// The built-in default scenario with the `quiet-stance` human model: the model the
+/// engine's numerical and behavioural tests were written against.
+pub fn quiet_stance_default() -> Scenario {
+    let mut s = Scenario::builtin_default();
+    let quiet = upright::HumanModel::quiet_stance();
+    s.ankle = upright::Ankle::of_model(&quiet, &s.passenger);
+    s.controller = upright::Controller::DelayedPd(upright::DelayedPd::of_model(&quiet, &s.passenger));
+    s
+}

@@ -8,6 +8,7 @@
 
 mod accuracy;
 mod behaviour;
+mod calibration;
 mod common;
 mod physics;
 mod properties;

@@ -78,7 +78,8 @@ fn ankle(mgl: f64, strength_limit: bool) -> impl Strategy<Value = Ankle> {
         move |(k, b, max_torque_nm, toe_m, heel_m)| Ankle {
             passive_stiffness_nm_per_rad: k * mgl,
             passive_damping_nms_per_rad: b * mgl,
-            max_torque_nm,
+            max_plantarflexion_nm: max_torque_nm,
+            max_dorsiflexion_nm: max_torque_nm,
             toe_m,
             heel_m,
         },
@@ -99,6 +100,10 @@ fn controller(mgl: f64, report: bool) -> impl Strategy<Value = Controller> {
                 delay_s,
                 onset_s,
                 lean_weight: 0.0,
+                lean_time_constant_s: 0.0,
+                gain_growth_per_rad: 0.0,
+                accel_gain_nms2_per_rad: 0.0,
+                activation: None,
             })
         });
     let rc = (0.0..0.4f64, 0.0..1e5f64, 0.0..1e5f64, 0.0..0.3f64).prop_map(|(r, kp, kh, h)| {
@@ -181,6 +186,7 @@ fn start(perturbed: bool) -> BoxedStrategy<(InitialState, f64)> {
                     InitialState {
                         theta_rad,
                         omega_radps,
+                        ankle_torque_nm: None,
                     },
                     f,
                 )
@@ -476,14 +482,19 @@ fn blow_up_is_reported_as_non_finite() {
 /// 10³⁰⁰ N·m/rad, no delay, no strength limit, 10 ms step, tilted 0.01 rad at t = 0;
 /// only the angle criterion, so nothing stops the run before the blow-up.
 fn absurd_gain() -> Scenario {
-    let mut s = Scenario::builtin_default();
-    s.ankle.max_torque_nm = None; // a clamp would bound the torque and keep it finite
+    let mut s = crate::common::quiet_stance_default();
+    s.ankle.max_plantarflexion_nm = None;
+    s.ankle.max_dorsiflexion_nm = None; // a clamp would bound the torque and keep it finite
     s.controller = Controller::DelayedPd(DelayedPd {
         gain_nm_per_rad: 1e300,
         damping_nms_per_rad: 0.0,
         delay_s: 0.0,
         onset_s: 0.0,
         lean_weight: 0.0,
+        lean_time_constant_s: 0.0,
+        gain_growth_per_rad: 0.0,
+        accel_gain_nms2_per_rad: 0.0,
+        activation: None,
     });
     s.criteria = Criteria::new(&[Criterion::Angle]);
     s.initial.theta_rad = 0.01;
@@ -546,7 +557,7 @@ fn half_pulse_counterexamples() {
         let key = format!(
             "controller {}, strength limit {}",
             s.controller.kind(),
-            s.ankle.max_torque_nm.is_some()
+            s.ankle.max_plantarflexion_nm.is_some()
         );
         let e = tally.entry(key).or_default();
         e.0 += 1;

@@ -6,7 +6,8 @@ use upright::sweep::{grid_value, parse_range, run_chunked, Axis, CaseResult, Swe
 use upright::{simulate, Profile, RunOptions, StopRule};
 
 fn base() -> LoadedScenario {
-    load_str("", None, &[]).unwrap()
+    // The quiet-stance model: this grid must hold both outcomes.
+    load_str("[model]\nname = \"quiet-stance\"\n", None, &[]).unwrap()
 }
 
 fn pool(threads: usize) -> rayon::ThreadPool {
@@ -360,7 +361,7 @@ delay_s = { dist = "uniform", min = 0.1, max = 0.2 }
 share = 1
 "#;
         let loaded = load_str(text, None, &[]).unwrap();
-        let p = Population::from_scenario_table(&loaded.table).unwrap();
+        let p = Population::from_scenario_table(&loaded.table, &loaded.model).unwrap();
         assert_eq!(p.groups.len(), 1);
         assert_eq!(p.groups[0].name, "female-60+");
         for i in 0..200 {
@@ -369,7 +370,7 @@ share = 1
             assert!((0.1..=0.2).contains(&x.delay_s));
         }
         let bad = load_str("[population]\ndelay = 0.1\n", None, &[]).unwrap();
-        let e = Population::from_scenario_table(&bad.table)
+        let e = Population::from_scenario_table(&bad.table, &bad.model)
             .unwrap_err()
             .to_string();
         assert!(e.contains("did you mean `delay_s`"), "{e}");
@@ -379,7 +380,7 @@ share = 1
             &[],
         )
         .unwrap();
-        let e = Population::from_scenario_table(&bad.table)
+        let e = Population::from_scenario_table(&bad.table, &bad.model)
             .unwrap_err()
             .to_string();
         assert!(e.contains("did you mean \"normal\""), "{e}");

@@ -31,8 +31,8 @@ fn each_bad_value_names_its_field() {
             Box::new(|s| s.ankle.passive_stiffness_nm_per_rad = -5.0),
         ),
         (
-            "ankle.max_torque_nm",
-            Box::new(|s| s.ankle.max_torque_nm = Some(0.0)),
+            "ankle.max_plantarflexion_nm",
+            Box::new(|s| s.ankle.max_plantarflexion_nm = Some(0.0)),
         ),
         ("ankle.toe_m", Box::new(|s| s.ankle.toe_m = 0.0)),
         ("ankle.heel_m", Box::new(|s| s.ankle.heel_m = f64::INFINITY)),
@@ -139,5 +139,5 @@ fn empty_scenario_is_the_default_scenario() {
     let empty = load_str("", None, &[]).unwrap();
     let default = load_str(ScenarioPreset::find("default").unwrap().toml, None, &[]).unwrap();
     assert_eq!(empty.scenario, default.scenario);
-    assert_eq!(empty.scenario, Scenario::builtin_default());
+    assert_eq!(empty.scenario, upright::Scenario::builtin_default());
 }
