@@ -323,7 +323,7 @@ fn out_of_range_numbers_name_field_value_and_fix() {
             &["time_step_s", "-0.001 must be greater than 0"],
         ),
         (
-            "time_step_s = 0.2\n".into(),
+            "time_step_s = 0.2\n[model]\nname = \"quiet-stance\"\n".into(),
             &[
                 "time_step_s",
                 "0.2 is longer than the feedback delay",

@@ -41,6 +41,8 @@ fn balanced_json_has_nulls() {
         "profile.name=bus-brake-1.0",
         "--set",
         "criteria.use=[\"angle\"]",
+        "--set",
+        "model.name=quiet-stance",
     ]);
     assert_eq!(v["outcome"], "balanced");
     assert!(v["foot_off_s"].is_null() && v["direction"].is_null() && v["criterion"].is_null());
