@@ -49,7 +49,10 @@ pub enum Observable {
 pub const OBSERVABLES: [(&str, Observable); 7] = [
     ("outcome", Observable::Outcome),
     ("foot_off_s", Observable::FootOffS),
-    ("largest_recoverable_lean_deg", Observable::LargestRecoverableLeanDeg),
+    (
+        "largest_recoverable_lean_deg",
+        Observable::LargestRecoverableLeanDeg,
+    ),
     ("static_lean_limit_deg", Observable::StaticLeanLimitDeg),
     ("torque_onset_s", Observable::TorqueOnsetS),
     ("peak_torque_nm", Observable::PeakTorqueNm),
@@ -192,7 +195,11 @@ pub fn predict(
                     .iter()
                     .map(|c| c.usage_forward.max(c.usage_backward))
                     .fold(0.0, f64::max);
-                let usage = if foot_off.is_some() { usage.max(1.0) } else { usage };
+                let usage = if foot_off.is_some() {
+                    usage.max(1.0)
+                } else {
+                    usage
+                };
                 predicted = if foot_off.is_some() { 1.0 } else { 0.0 };
                 z = if case.value >= 0.5 {
                     (1.0 - usage).max(0.0) / case.sd
@@ -216,13 +223,19 @@ pub fn predict(
         | Observable::TorqueRateNmps => {
             let r = lean_release(&s)?;
             predicted = match case.observable {
-                Observable::LargestRecoverableLeanDeg => r.largest_recoverable_lean_rad.to_degrees(),
+                Observable::LargestRecoverableLeanDeg => {
+                    r.largest_recoverable_lean_rad.to_degrees()
+                }
                 Observable::TorqueOnsetS => r.torque_onset_s,
                 Observable::PeakTorqueNm => r.peak_torque_nm,
                 _ => r.peak_torque_rate_nmps,
             };
             // No recovery at all leaves no onset: as late as the run.
-            let p = if predicted.is_finite() { predicted } else { s.duration_s };
+            let p = if predicted.is_finite() {
+                predicted
+            } else {
+                s.duration_s
+            };
             z = (p - case.value) / case.sd;
         }
     }
@@ -277,7 +290,11 @@ pub fn evaluate(
         .map(|c| predict(&mut ws, c, keys, values))
         .collect::<Result<Vec<_>, _>>()?;
     let rms = |role: Role| {
-        let z: Vec<f64> = predictions.iter().filter(|p| p.role == role).map(|p| p.z).collect();
+        let z: Vec<f64> = predictions
+            .iter()
+            .filter(|p| p.role == role)
+            .map(|p| p.z)
+            .collect();
         if z.is_empty() {
             f64::NAN
         } else {
@@ -323,8 +340,18 @@ impl CostFunction for Objective<'_> {
     type Output = f64;
 
     fn cost(&self, u: &Vec<f64>) -> Result<f64, ArgminError> {
-        let x: Vec<f64> = self.keys.iter().zip(u).map(|(k, u)| to_box(k, *u)).collect();
-        let fit: Vec<Case> = self.cases.iter().filter(|c| c.role == Role::Fit).cloned().collect();
+        let x: Vec<f64> = self
+            .keys
+            .iter()
+            .zip(u)
+            .map(|(k, u)| to_box(k, *u))
+            .collect();
+        let fit: Vec<Case> = self
+            .cases
+            .iter()
+            .filter(|c| c.role == Role::Fit)
+            .cloned()
+            .collect();
         match evaluate(&fit, self.keys, &x) {
             Ok((_, s)) if (s.fit + s.prior).is_finite() => Ok(s.fit + s.prior),
             // A point the model cannot run is as bad as can be, not an error.
@@ -366,7 +393,8 @@ pub fn fit(
             .iter()
             .map(|k| {
                 if start == 0 {
-                    k.prior.map_or(0.5 * (k.lo + k.hi), |(m, _)| m.clamp(k.lo, k.hi))
+                    k.prior
+                        .map_or(0.5 * (k.lo + k.hi), |(m, _)| m.clamp(k.lo, k.hi))
                 } else {
                     k.lo + (k.hi - k.lo) * (0.1 + 0.8 * rng.random::<f64>())
                 }
@@ -431,7 +459,12 @@ pub fn cross_validate(
             .collect();
         let f = fit(data, &rest, keys, |_, _| {})?;
         let x: Vec<f64> = f.values.iter().map(|(_, v)| *v).collect();
-        out.push(predict(&mut Workspace::default(), &data.cases[i], keys, &x)?);
+        out.push(predict(
+            &mut Workspace::default(),
+            &data.cases[i],
+            keys,
+            &x,
+        )?);
     }
     progress(fit_idx.len(), fit_idx.len());
     Ok(out)

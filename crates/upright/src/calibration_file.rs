@@ -93,7 +93,11 @@ pub fn parse_dataset(text: &str, path: &Path) -> Result<Dataset, FileError> {
             ));
         }
     }
-    let settings = top.get("settings").and_then(Value::as_table).cloned().unwrap_or_default();
+    let settings = top
+        .get("settings")
+        .and_then(Value::as_table)
+        .cloned()
+        .unwrap_or_default();
     let int = |k: &str, default: u64| -> Result<u64, FileError> {
         match settings.get(k) {
             None => Ok(default),
@@ -101,7 +105,14 @@ pub fn parse_dataset(text: &str, path: &Path) -> Result<Dataset, FileError> {
                 .as_integer()
                 .filter(|i| *i >= 0)
                 .map(|i| i as u64)
-                .ok_or_else(|| err(path, &format!("settings.{k}"), format!("{v} is not a count"), "give a whole number ≥ 0")),
+                .ok_or_else(|| {
+                    err(
+                        path,
+                        &format!("settings.{k}"),
+                        format!("{v} is not a count"),
+                        "give a whole number ≥ 0",
+                    )
+                }),
         }
     };
     let starts = int("starts", 4)? as usize;
@@ -113,14 +124,29 @@ pub fn parse_dataset(text: &str, path: &Path) -> Result<Dataset, FileError> {
         for (key, spec) in f {
             let place = format!("fit.\"{key}\"");
             let t = spec.as_table().ok_or_else(|| {
-                err(path, &place, "is not a table".into(), "write { lo = 1.0, hi = 5.0 }")
+                err(
+                    path,
+                    &place,
+                    "is not a table".into(),
+                    "write { lo = 1.0, hi = 5.0 }",
+                )
             })?;
             let (lo, hi) = (number(t.get("lo")), number(t.get("hi")));
             let (Some(lo), Some(hi)) = (lo, hi) else {
-                return Err(err(path, &place, "needs lo and hi".into(), "write { lo = 1.0, hi = 5.0 }"));
+                return Err(err(
+                    path,
+                    &place,
+                    "needs lo and hi".into(),
+                    "write { lo = 1.0, hi = 5.0 }",
+                ));
             };
-            if !(lo < hi) {
-                return Err(err(path, &place, format!("lo = {lo} is not below hi = {hi}"), "give lo < hi"));
+            if lo >= hi || lo.is_nan() || hi.is_nan() {
+                return Err(err(
+                    path,
+                    &place,
+                    format!("lo = {lo} is not below hi = {hi}"),
+                    "give lo < hi",
+                ));
             }
             let prior = match (number(t.get("prior_mean")), number(t.get("prior_sd"))) {
                 (Some(m), Some(s)) if s > 0.0 => Some((m, s)),
@@ -134,18 +160,34 @@ pub fn parse_dataset(text: &str, path: &Path) -> Result<Dataset, FileError> {
                     ))
                 }
             };
-            fit.push(FreeKey { key: key.clone(), lo, hi, prior });
+            fit.push(FreeKey {
+                key: key.clone(),
+                lo,
+                hi,
+                prior,
+            });
         }
     }
 
     let mut cases = Vec::new();
-    let list = top.get("case").and_then(Value::as_array).cloned().unwrap_or_default();
+    let list = top
+        .get("case")
+        .and_then(Value::as_array)
+        .cloned()
+        .unwrap_or_default();
     if list.is_empty() {
-        return Err(err(path, "case", "the dataset has no cases".into(), "add [[case]] tables"));
+        return Err(err(
+            path,
+            "case",
+            "the dataset has no cases".into(),
+            "add [[case]] tables",
+        ));
     }
     for (i, c) in list.iter().enumerate() {
         let place = format!("case[{i}]");
-        let c = c.as_table().ok_or_else(|| err(path, &place, "is not a table".into(), "write [[case]]"))?;
+        let c = c
+            .as_table()
+            .ok_or_else(|| err(path, &place, "is not a table".into(), "write [[case]]"))?;
         let s = |k: &str| c.get(k).and_then(Value::as_str).map(str::to_string);
         let name = s("name").unwrap_or_else(|| place.clone());
         let place = format!("case \"{name}\"");
@@ -157,7 +199,11 @@ pub fn parse_dataset(text: &str, path: &Path) -> Result<Dataset, FileError> {
                 format!("`{observe}` is not an observable"),
                 &format!(
                     "use one of: {}",
-                    OBSERVABLES.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+                    OBSERVABLES
+                        .iter()
+                        .map(|(n, _)| *n)
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
             ));
         };
@@ -194,17 +240,36 @@ pub fn parse_dataset(text: &str, path: &Path) -> Result<Dataset, FileError> {
             Some("fit") | None => Role::Fit,
             Some("check") => Role::Check,
             Some(other) => {
-                return Err(err(path, &format!("{place}.role"), format!("`{other}` is not a role"), "use \"fit\" or \"check\""))
+                return Err(err(
+                    path,
+                    &format!("{place}.role"),
+                    format!("`{other}` is not a role"),
+                    "use \"fit\" or \"check\"",
+                ))
             }
         };
         let weight = number(c.get("weight")).unwrap_or(1.0);
         if !(weight >= 0.0 && weight.is_finite()) {
-            return Err(err(path, &format!("{place}.weight"), format!("{weight} is not a weight"), "give a number ≥ 0"));
+            return Err(err(
+                path,
+                &format!("{place}.weight"),
+                format!("{weight} is not a weight"),
+                "give a number ≥ 0",
+            ));
         }
         let citation = s("citation").ok_or_else(|| {
-            err(path, &format!("{place}.citation"), "is missing".into(), "cite the source of the observation")
+            err(
+                path,
+                &format!("{place}.citation"),
+                "is missing".into(),
+                "cite the source of the observation",
+            )
         })?;
-        let scenario = c.get("scenario").and_then(Value::as_table).cloned().unwrap_or_default();
+        let scenario = c
+            .get("scenario")
+            .and_then(Value::as_table)
+            .cloned()
+            .unwrap_or_default();
         let text = toml::to_string(&scenario).expect("a table serialises");
         let loaded = load_str(&text, Some(path), &[]).map_err(|mut e| {
             e.message = format!("in {place}.scenario: {}", e.message);

@@ -465,10 +465,7 @@ fn check_keys(t: &Table, known: &[&str], path: &str) -> Result<(), FileError> {
 impl Population {
     /// The population of a scenario table: its `[population]` table over the
     /// defaults (the defaults when there is none).
-    pub fn from_scenario_table(
-        table: &Table,
-        model: &HumanModel,
-    ) -> Result<Population, FileError> {
+    pub fn from_scenario_table(table: &Table, model: &HumanModel) -> Result<Population, FileError> {
         match table.get("population") {
             None => Ok(Population::of_model(model)),
             Some(Value::Table(t)) => Population::from_table(t, model),

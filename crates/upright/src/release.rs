@@ -45,14 +45,21 @@ pub fn static_lean_limit_rad(s: &Scenario) -> f64 {
 }
 
 /// Whether the passenger released from `lean_rad` keeps the feet flat.
-pub fn recovers(ws: &mut Workspace, base: &Scenario, lean_rad: f64) -> Result<bool, SimulationError> {
+pub fn recovers(
+    ws: &mut Workspace,
+    base: &Scenario,
+    lean_rad: f64,
+) -> Result<bool, SimulationError> {
     let mut s = base.clone();
     s.initial.theta_rad = lean_rad;
     let options = RunOptions {
         record_trajectory: false,
         stop: StopRule::FootOff,
     };
-    Ok(matches!(simulate_in(ws, &s, &options)?.outcome, Outcome::Balanced))
+    Ok(matches!(
+        simulate_in(ws, &s, &options)?.outcome,
+        Outcome::Balanced
+    ))
 }
 
 /// Runs the protocol on `base` (whose `initial.theta_rad` is replaced).

@@ -2,9 +2,9 @@
 
 use crate::ankle::Ankle;
 use crate::controller::{Controller, DelayedPd};
-use crate::human_model::HumanModel;
 use crate::criteria::Criteria;
 use crate::error::InvalidParameter;
+use crate::human_model::HumanModel;
 use crate::passenger::Passenger;
 use crate::profile::{Profile, ProfilePreset};
 use serde::{Deserialize, Serialize};

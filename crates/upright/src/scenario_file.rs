@@ -9,8 +9,8 @@
 
 use crate::ankle::Ankle;
 use crate::controller::{Activation, Controller, DelayedPd, ReportController};
-use crate::human_model::{HumanModel, HUMAN_MODELS};
 use crate::criteria::{Criteria, Criterion, ALL_CRITERIA};
+use crate::human_model::{HumanModel, HUMAN_MODELS};
 use crate::passenger::{
     Facing, Passenger, PassengerPreset, COM_HEIGHT_PER_STATURE, PASSENGER_PRESETS,
 };
@@ -672,8 +672,7 @@ fn resolve(
     let (passenger, passenger_label) = resolve_passenger(ctx, section(ctx, table, "passenger")?)?;
     let model = resolve_model(section(ctx, table, "model")?)?;
     let ankle = resolve_ankle(section(ctx, table, "ankle")?, &model, &passenger)?;
-    let controller =
-        resolve_controller(section(ctx, table, "controller")?, &model, &passenger)?;
+    let controller = resolve_controller(section(ctx, table, "controller")?, &model, &passenger)?;
     let criteria = resolve_criteria(section(ctx, table, "criteria")?)?;
     let mut warnings = Vec::new();
     let (profile, profile_label) = resolve_profile(
@@ -827,8 +826,14 @@ fn resolve_model(s: Option<Section>) -> Result<HumanModel, FileError> {
         ("gain_per_mgl", &mut m.gain_per_mgl),
         ("damping_per_mgl_s", &mut m.damping_per_mgl_s),
         ("delay_s", &mut m.delay_s),
-        ("passive_stiffness_per_mgl", &mut m.passive_stiffness_per_mgl),
-        ("passive_damping_per_mgl_s", &mut m.passive_damping_per_mgl_s),
+        (
+            "passive_stiffness_per_mgl",
+            &mut m.passive_stiffness_per_mgl,
+        ),
+        (
+            "passive_damping_per_mgl_s",
+            &mut m.passive_damping_per_mgl_s,
+        ),
         ("lean_weight", &mut m.lean_weight),
         ("lean_time_constant_s", &mut m.lean_time_constant_s),
         ("gain_growth_per_rad", &mut m.gain_growth_per_rad),

@@ -211,7 +211,8 @@ impl<'a> Model<'a> {
                     Some(act) => {
                         let command = command.clamp(-self.max_dorsi, self.max_plantar);
                         inner_rate[ACT] = x[ACT_RATE];
-                        inner_rate[ACT_RATE] = act.torque_acceleration(command, x[ACT], x[ACT_RATE]);
+                        inner_rate[ACT_RATE] =
+                            act.torque_acceleration(command, x[ACT], x[ACT_RATE]);
                         x[ACT]
                     }
                 }

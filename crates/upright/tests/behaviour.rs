@@ -189,7 +189,11 @@ fn runs_are_bit_identical() {
 #[test]
 fn no_criterion_fires_before_the_profile_starts() {
     for p in PROFILE_PRESETS {
-        let mut s = Scenario::of_model(&upright::HumanModel::quiet_stance(), upright::Passenger::male_50th(), p.profile());
+        let mut s = Scenario::of_model(
+            &upright::HumanModel::quiet_stance(),
+            upright::Passenger::male_50th(),
+            p.profile(),
+        );
         s.criteria = Criteria::new(&upright::criteria::ALL_CRITERIA);
         let start = s.profile.start_s().unwrap();
         let r = run(&s);
@@ -252,7 +256,11 @@ fn trapezoid_has_its_shape() {
 fn presets_resolve_and_run() {
     for p in PROFILE_PRESETS {
         assert_eq!(ProfilePreset::find(p.name).unwrap().name, p.name);
-        run(&Scenario::of_model(&upright::HumanModel::quiet_stance(), upright::Passenger::male_50th(), p.profile()));
+        run(&Scenario::of_model(
+            &upright::HumanModel::quiet_stance(),
+            upright::Passenger::male_50th(),
+            p.profile(),
+        ));
     }
     for p in upright::passenger::PASSENGER_PRESETS {
         let passenger = upright::passenger::PassengerPreset::find(p.name)
@@ -272,7 +280,8 @@ fn presets_resolve_and_run() {
 fn lean_weight_settles_at_the_exact_equilibrium() {
     let mut cop = Vec::new();
     for w in [0.0, 0.5, 1.0] {
-        let mut s = Scenario::of_model(&upright::HumanModel::quiet_stance(), 
+        let mut s = Scenario::of_model(
+            &upright::HumanModel::quiet_stance(),
             upright::Passenger::male_50th(),
             Profile::Step(upright::Step {
                 onset_s: 0.0,
@@ -310,10 +319,16 @@ fn lean_weight_settles_at_the_exact_equilibrium() {
         );
         cop.push(tr.cop_m.last().unwrap().abs());
         if w == 1.0 {
-            assert!((settled - reference).abs() < 1e-9, "w = 1 settles on atan(a_b/g)");
+            assert!(
+                (settled - reference).abs() < 1e-9,
+                "w = 1 settles on atan(a_b/g)"
+            );
         }
     }
-    assert!(cop[2] < 1e-6, "w = 1: no ankle torque, the CoP at the ankle: {cop:?}");
+    assert!(
+        cop[2] < 1e-6,
+        "w = 1: no ankle torque, the CoP at the ankle: {cop:?}"
+    );
     assert!(cop[0] > cop[1] && cop[1] > cop[2], "{cop:?}");
 }
 

@@ -24,7 +24,10 @@ fn the_shipped_default_is_the_calibration_of_the_shipped_dataset() {
         ("model.damping_per_mgl_s", CALIBRATED_FIT.damping_per_mgl_s),
         ("model.delay_s", CALIBRATED_FIT.delay_s),
         ("model.activation_radps", CALIBRATED_FIT.activation_radps),
-        ("model.lean_time_constant_s", CALIBRATED_FIT.lean_time_constant_s),
+        (
+            "model.lean_time_constant_s",
+            CALIBRATED_FIT.lean_time_constant_s,
+        ),
     ];
     for (key, value) in shipped {
         let (_, fitted) = f.values.iter().find(|(k, _)| k == key).expect("fitted");
@@ -46,13 +49,25 @@ fn a_fit_recovers_the_parameters_that_generated_its_data() {
         .filter(|c| {
             matches!(
                 c.observable,
-                Observable::LargestRecoverableLeanDeg | Observable::PeakTorqueNm | Observable::TorqueRateNmps
+                Observable::LargestRecoverableLeanDeg
+                    | Observable::PeakTorqueNm
+                    | Observable::TorqueRateNmps
             )
         })
         .collect();
     let keys = vec![
-        FreeKey { key: "model.gain_per_mgl".into(), lo: 0.8, hi: 3.0, prior: None },
-        FreeKey { key: "model.activation_radps".into(), lo: 5.0, hi: 40.0, prior: None },
+        FreeKey {
+            key: "model.gain_per_mgl".into(),
+            lo: 0.8,
+            hi: 3.0,
+            prior: None,
+        },
+        FreeKey {
+            key: "model.activation_radps".into(),
+            lo: 5.0,
+            hi: 40.0,
+            prior: None,
+        },
     ];
     let truth = [1.3, 20.0];
     let mut ws = Workspace::default();
@@ -60,10 +75,21 @@ fn a_fit_recovers_the_parameters_that_generated_its_data() {
         .iter()
         .map(|c| {
             let p = predict(&mut ws, c, &keys, &truth).unwrap();
-            Case { value: p.predicted, sd: 0.01 * p.predicted.abs().max(1e-3), role: Role::Fit, ..(*c).clone() }
+            Case {
+                value: p.predicted,
+                sd: 0.01 * p.predicted.abs().max(1e-3),
+                role: Role::Fit,
+                ..(*c).clone()
+            }
         })
         .collect();
-    let data = Dataset { cases: cases.clone(), fit: keys.clone(), starts: 2, seed: 3, max_iters: 200 };
+    let data = Dataset {
+        cases: cases.clone(),
+        fit: keys.clone(),
+        starts: 2,
+        seed: 3,
+        max_iters: 200,
+    };
     let f = fit(&data, &cases, &keys, |_, _| {}).unwrap();
     for ((k, v), t) in f.values.iter().zip(truth) {
         assert!((v - t).abs() < 0.03 * t, "{k}: recovered {v}, truth {t}");

@@ -43,6 +43,7 @@ pub fn quiet_stance_default() -> Scenario {
     let mut s = Scenario::builtin_default();
     let quiet = upright::HumanModel::quiet_stance();
     s.ankle = upright::Ankle::of_model(&quiet, &s.passenger);
-    s.controller = upright::Controller::DelayedPd(upright::DelayedPd::of_model(&quiet, &s.passenger));
+    s.controller =
+        upright::Controller::DelayedPd(upright::DelayedPd::of_model(&quiet, &s.passenger));
     s
 }

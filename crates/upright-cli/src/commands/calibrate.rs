@@ -109,7 +109,10 @@ pub fn run(args: &CalibrateArgs) -> CliResult {
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
         return Ok(());
     }
-    println!("fitted ({} evaluations, objective {:.4}):", f.evaluations, f.objective);
+    println!(
+        "fitted ({} evaluations, objective {:.4}):",
+        f.evaluations, f.objective
+    );
     for (k, v) in &f.values {
         println!("  {k} = {v:.6}");
     }
