@@ -1,7 +1,7 @@
 //! Benchmarks on the shared reference cases (`upright::reference`), so every
 //! figure measured here is for a case whose answer the tests check.
 //!
-//! Run: `cargo bench -p upright --bench simulate`. Figures: docs/performance.md.
+//! Run: `cargo bench -p upright --features bench --bench simulate`. Figures: docs/performance.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;

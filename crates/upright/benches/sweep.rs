@@ -1,7 +1,7 @@
 //! Sweep throughput: cases per second of 5 s delayed-PD cases, stopped at foot-off,
 //! no trajectory — the work of `upright sweep` / `population` / `envelope`.
 //!
-//! Run: `cargo bench -p upright --bench sweep`. Figures: docs/performance.md,
+//! Run: `cargo bench -p upright --features bench --bench sweep`. Figures: docs/performance.md,
 //! section "Sweeps and populations".
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
