@@ -7,6 +7,7 @@
 //! - `reproduce`: the report's table and `presets`.
 //! - `sweeps`: `sweep`, `population`, `envelope`: output shapes, exit statuses.
 
+mod agreement;
 mod bad_input;
 mod errors;
 mod files;

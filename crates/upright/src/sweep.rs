@@ -215,28 +215,37 @@ fn is_table_key(key: &str) -> bool {
 }
 
 /// Replaces a preset (or absent) profile by its trapezoid table, so its keys can
-/// be set one by one. Does nothing to other profiles.
+/// be set one by one. Trapezoid keys the preset table already overrides (e.g.
+/// `--set profile.peak_mps2=-0.3`) keep their values. Does nothing to other
+/// profiles.
 pub fn expand_profile_preset(table: &mut Table) {
-    let name = match table.get("profile") {
-        None => DEFAULT_PROFILE_PRESET.to_string(),
+    let given = match table.get("profile") {
+        None => Table::new(),
         Some(Value::Table(p)) if p.get("kind").and_then(Value::as_str) == Some("preset") => {
-            match p.get("name").and_then(Value::as_str) {
-                Some(n) => n.to_string(),
-                None => return,
-            }
+            p.clone()
         }
         _ => return,
     };
-    let Some(preset) = ProfilePreset::find(&name) else {
+    let name = match given.get("name") {
+        None if !table.contains_key("profile") => DEFAULT_PROFILE_PRESET,
+        Some(Value::String(n)) => n.as_str(),
+        _ => return,
+    };
+    let Some(preset) = ProfilePreset::find(name) else {
         return;
     };
     let t = &preset.pulse;
     let mut p = Table::new();
     p.insert("kind".into(), "trapezoid".into());
-    p.insert("onset_s".into(), t.onset_s.into());
-    p.insert("jerk_mps3".into(), t.jerk_mps3.into());
-    p.insert("peak_mps2".into(), t.peak_mps2.into());
-    p.insert("hold_s".into(), t.hold_s.into());
+    for (key, value) in [
+        ("onset_s", t.onset_s),
+        ("jerk_mps3", t.jerk_mps3),
+        ("peak_mps2", t.peak_mps2),
+        ("hold_s", t.hold_s),
+    ] {
+        let v = given.get(key).cloned().unwrap_or(value.into());
+        p.insert(key.into(), v);
+    }
     table.insert("profile".into(), Value::Table(p));
 }
 
