@@ -17,6 +17,7 @@ use crate::passenger::Facing;
 use crate::population::{Person, Population};
 use crate::profile::{Profile, Trapezoid};
 use crate::scenario::{default_duration_s, Scenario};
+use crate::scenario_file::LoadedScenario;
 use crate::simulation::Workspace;
 use crate::sweep::run_case;
 use rayon::prelude::*;
@@ -107,6 +108,21 @@ pub struct EnvelopeSpec {
     pub jerks: Vec<f64>,
     /// Largest peak magnitude searched \[m/s²\].
     pub max_peak_mps2: f64,
+}
+
+impl EnvelopeSpec {
+    /// The envelope spec of a loaded scenario, as `upright envelope` builds it: the
+    /// scenario as resolved (a preset profile, with any overrides, is already its
+    /// trapezoid), the run length re-derived per pulse unless the scenario fixes
+    /// `duration_s`. Check it with [`check`].
+    pub fn of(loaded: &LoadedScenario, jerks: Vec<f64>, max_peak_mps2: f64) -> EnvelopeSpec {
+        EnvelopeSpec {
+            base: loaded.scenario.clone(),
+            rederive_duration: !loaded.table.contains_key("duration_s"),
+            jerks,
+            max_peak_mps2,
+        }
+    }
 }
 
 /// Why an envelope cannot be computed.

@@ -458,10 +458,10 @@ impl Sweep {
         axes: Vec<Axis>,
     ) -> Result<Sweep, FileError> {
         let mut base_table = loaded.table.clone();
-        if axes
-            .iter()
-            .any(|a| a.key.starts_with("profile.") && a.key != "profile.kind")
-        {
+        // Varying a preset's trapezoid values: expand it (or the default profile).
+        // Varying the preset itself (`profile.name`) or the kind: keep the table.
+        let keeps_preset = |a: &Axis| matches!(a.key.as_str(), "profile.kind" | "profile.name");
+        if axes.iter().any(|a| a.key.starts_with("profile.")) && !axes.iter().any(keeps_preset) {
             expand_profile_preset(&mut base_table);
         }
         for (i, a) in axes.iter().enumerate() {

@@ -11,8 +11,7 @@ use crate::plot_sweep;
 use anyhow::Context;
 use std::time::Instant;
 use upright::envelope::{check, envelope, EnvelopePoint, EnvelopeSpec, Subjects};
-use upright::scenario_file::resolve_table;
-use upright::sweep::{expand_profile_preset, grid_value, parse_range};
+use upright::sweep::{grid_value, parse_range};
 
 /// The envelope as CSV. `error` holds the message of a case that could not be
 /// simulated (the point is then incomplete); `unsafe_peak_mps2 = 0` means balance is
@@ -63,15 +62,7 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
         .collect();
     let pool = pool(args.run.threads)?;
     let loaded = load_base(args.scenario.as_deref(), &args.run)?;
-    let mut table = loaded.table.clone();
-    expand_profile_preset(&mut table);
-    let base = resolve_table(&table, args.scenario.as_deref())?.scenario;
-    let spec = EnvelopeSpec {
-        base,
-        rederive_duration: !table.contains_key("duration_s"),
-        jerks,
-        max_peak_mps2: args.max_peak,
-    };
+    let spec = EnvelopeSpec::of(&loaded, jerks, args.max_peak);
     check(&spec).map_err(CliError::Input)?;
     let (subjects, who) = match args.population {
         None => (
