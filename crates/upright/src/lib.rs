@@ -41,6 +41,7 @@ pub mod release;
 pub mod reference;
 pub mod report2021;
 pub mod scenario;
+pub mod scenario_dump;
 pub mod scenario_file;
 pub mod scenario_presets;
 pub mod simulation;

@@ -7,6 +7,7 @@
 //! - `validation`: bad input is refused with the field, the value and the fix.
 
 mod accuracy;
+mod agreement;
 mod behaviour;
 mod common;
 mod physics;

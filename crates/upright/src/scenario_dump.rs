@@ -1,0 +1,219 @@
+//! A resolved [`Scenario`] written back as a scenario table: every key with the value
+//! the run used, the profile as its own keys (a preset or a CSV log becomes its
+//! trapezoid or its sample arrays). Loading the table again gives the same scenario,
+//! bit for bit, so a result that carries it can be rerun (`--json`'s `scenario`).
+//!
+//! Each struct is destructured field by field: a field added to the model without a
+//! key here does not compile.
+
+use crate::ankle::Ankle;
+use crate::controller::{Controller, DelayedPd, ReportController};
+use crate::criteria::Criteria;
+use crate::passenger::Passenger;
+use crate::profile::{Profile, Samples, Step, Trapezoid};
+use crate::scenario::{InitialState, Scenario};
+use toml::{Table, Value};
+
+/// The scenario as a table of scenario-file keys (docs/scenario-format.md).
+pub fn scenario_to_table(s: &Scenario) -> Table {
+    let Scenario {
+        passenger,
+        ankle,
+        controller,
+        criteria,
+        profile,
+        duration_s,
+        time_step_s,
+        initial,
+    } = s;
+    let mut t = Table::new();
+    t.insert("duration_s".into(), (*duration_s).into());
+    t.insert("time_step_s".into(), (*time_step_s).into());
+    t.insert("passenger".into(), passenger_table(passenger).into());
+    t.insert("ankle".into(), ankle_table(ankle).into());
+    t.insert("controller".into(), controller_table(controller).into());
+    t.insert("criteria".into(), criteria_table(criteria).into());
+    t.insert("profile".into(), profile_table(profile).into());
+    let InitialState {
+        theta_rad,
+        omega_radps,
+    } = initial;
+    t.insert(
+        "initial".into(),
+        table([("theta_rad", *theta_rad), ("omega_radps", *omega_radps)]).into(),
+    );
+    t
+}
+
+fn table<const N: usize>(pairs: [(&str, f64); N]) -> Table {
+    pairs
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), Value::Float(v)))
+        .collect()
+}
+
+fn passenger_table(p: &Passenger) -> Table {
+    let Passenger {
+        mass_kg,
+        com_height_m,
+        stature_m,
+        inertia_com_kgm2,
+        facing,
+    } = p;
+    let mut t = table([
+        ("mass_kg", *mass_kg),
+        ("com_height_m", *com_height_m),
+        ("stature_m", *stature_m),
+        ("inertia_com_kgm2", *inertia_com_kgm2),
+    ]);
+    t.insert("facing".into(), facing.name().into());
+    t
+}
+
+fn ankle_table(a: &Ankle) -> Table {
+    let Ankle {
+        passive_stiffness_nm_per_rad,
+        passive_damping_nms_per_rad,
+        max_torque_nm,
+        toe_m,
+        heel_m,
+    } = a;
+    let mut t = table([
+        (
+            "passive_stiffness_nm_per_rad",
+            *passive_stiffness_nm_per_rad,
+        ),
+        ("passive_damping_nms_per_rad", *passive_damping_nms_per_rad),
+        ("toe_m", *toe_m),
+        ("heel_m", *heel_m),
+    ]);
+    t.insert(
+        "max_torque_nm".into(),
+        max_torque_nm.map_or_else(|| Value::from("none"), Value::Float),
+    );
+    t
+}
+
+fn controller_table(c: &Controller) -> Table {
+    let (kind, mut t) = match c {
+        Controller::None => ("none", Table::new()),
+        Controller::DelayedPd(DelayedPd {
+            gain_nm_per_rad,
+            damping_nms_per_rad,
+            delay_s,
+            onset_s,
+            lean_weight,
+        }) => (
+            "delayed-pd",
+            table([
+                ("gain_nm_per_rad", *gain_nm_per_rad),
+                ("damping_nms_per_rad", *damping_nms_per_rad),
+                ("delay_s", *delay_s),
+                ("onset_s", *onset_s),
+                ("lean_weight", *lean_weight),
+            ]),
+        ),
+        Controller::Report(ReportController {
+            reaction_time_s,
+            proportional_gain_nm_per_rad2,
+            predictive_gain_nm_per_rad2,
+            horizon_s,
+        }) => (
+            "report",
+            table([
+                ("reaction_time_s", *reaction_time_s),
+                (
+                    "proportional_gain_nm_per_rad2",
+                    *proportional_gain_nm_per_rad2,
+                ),
+                ("predictive_gain_nm_per_rad2", *predictive_gain_nm_per_rad2),
+                ("horizon_s", *horizon_s),
+            ]),
+        ),
+    };
+    t.insert("kind".into(), kind.into());
+    t
+}
+
+fn criteria_table(c: &Criteria) -> Table {
+    let Criteria {
+        enabled,
+        forward_limit_rad,
+        backward_limit_rad,
+    } = c;
+    let mut t = table([
+        ("forward_limit_deg", degrees_for(*forward_limit_rad)),
+        ("backward_limit_deg", degrees_for(*backward_limit_rad)),
+    ]);
+    t.insert(
+        "use".into(),
+        Value::Array(enabled.iter().map(|c| c.name().into()).collect()),
+    );
+    t
+}
+
+/// The degrees that the file reader turns into exactly `rad` (`deg.to_radians()`),
+/// when there is such a number near `rad.to_degrees()` (always, for limits that were
+/// read from degrees); else `rad.to_degrees()`.
+pub fn degrees_for(rad: f64) -> f64 {
+    let d = rad.to_degrees();
+    if !d.is_finite() || d == 0.0 {
+        return d;
+    }
+    let step = |x: f64, up: bool| {
+        // The next float away from (up) or towards zero, for x of either sign.
+        let bits = x.to_bits();
+        f64::from_bits(if up { bits + 1 } else { bits - 1 })
+    };
+    let (mut above, mut below) = (d, d);
+    for _ in 0..64 {
+        if above.to_radians() == rad {
+            return above;
+        }
+        if below.to_radians() == rad {
+            return below;
+        }
+        above = step(above, true);
+        below = step(below, false);
+    }
+    d
+}
+
+fn profile_table(p: &Profile) -> Table {
+    let (kind, mut t) = match p {
+        Profile::Trapezoid(Trapezoid {
+            onset_s,
+            jerk_mps3,
+            peak_mps2,
+            hold_s,
+        }) => (
+            "trapezoid",
+            table([
+                ("onset_s", *onset_s),
+                ("jerk_mps3", *jerk_mps3),
+                ("peak_mps2", *peak_mps2),
+                ("hold_s", *hold_s),
+            ]),
+        ),
+        Profile::Step(Step {
+            onset_s,
+            accel_mps2,
+            duration_s,
+        }) => {
+            let mut t = table([("onset_s", *onset_s), ("accel_mps2", *accel_mps2)]);
+            if let Some(d) = duration_s {
+                t.insert("duration_s".into(), Value::Float(*d));
+            }
+            ("step", t)
+        }
+        Profile::Samples(Samples { time_s, accel_mps2 }) => {
+            let array = |xs: &[f64]| Value::Array(xs.iter().map(|&x| Value::Float(x)).collect());
+            let mut t = Table::new();
+            t.insert("time_s".into(), array(time_s));
+            t.insert("accel_mps2".into(), array(accel_mps2));
+            ("samples", t)
+        }
+    };
+    t.insert("kind".into(), kind.into());
+    t
+}

@@ -1,0 +1,246 @@
+//! One scenario, one answer (issue 8): for every scenario key set to a non-default
+//! value, `simulate`, a one-case sweep of it (varied, and set with another key
+//! varied), the envelope's check of that pulse and a population case agree to the
+//! bit, and the resolved scenario written back as a file reruns to the same bits.
+//!
+//! Every key of `scenario_file::all_keys()` must appear in [`CASES`] or in
+//! [`NOT_SET_HERE`] with the reason, so a new key fails here until it is covered.
+
+use upright::envelope::{pulse_scenario, EnvelopeSpec};
+use upright::population::Population;
+use upright::scenario_dump::scenario_to_table;
+use upright::scenario_file::{all_keys, load_str, LoadedScenario, Override};
+use upright::sweep::{run_case, Axis, Sweep};
+use upright::{simulate, Profile, RunOptions, Scenario, StopRule, Workspace};
+
+/// What `upright simulate` runs without a file (a preset profile, bus-brake-2.5).
+const DEFAULT: &str = "preset = \"default\"\n";
+const TRAPEZOID: &str =
+    "[profile]\nkind = \"trapezoid\"\nonset_s = 0.5\njerk_mps3 = 9.3\npeak_mps2 = -2.5\nhold_s = 2.0\n";
+const STEP: &str = "[profile]\nkind = \"step\"\nonset_s = 0.3\naccel_mps2 = -1.5\n";
+const SAMPLES: &str = "[profile]\nkind = \"samples\"\ntime_s = [0.0, 0.5, 1.0, 3.0]\naccel_mps2 = [0.0, 0.0, -2.0, -2.0]\n";
+const REPORT: &str = "[controller]\nkind = \"report\"\n";
+/// A CSV profile; the case sets `profile.csv` to another log.
+const CSV: &str = "[profile]\nkind = \"samples\"\ncsv = \"../../scenarios/bus-log.csv\"\n";
+
+/// (base scenario, key, a non-default valid value as `--set` reads it).
+const CASES: &[(&str, &str, &str)] = &[
+    (DEFAULT, "duration_s", "3.0"),
+    (DEFAULT, "time_step_s", "0.002"),
+    (DEFAULT, "measured_foot_off_s", "0.9"),
+    (DEFAULT, "passenger.preset", "female-50th"),
+    (DEFAULT, "passenger.mass_kg", "60"),
+    (DEFAULT, "passenger.com_height_m", "0.95"),
+    (DEFAULT, "passenger.stature_m", "1.6"),
+    (DEFAULT, "passenger.inertia_com_kgm2", "4.0"),
+    (DEFAULT, "passenger.facing", "backward"),
+    (DEFAULT, "ankle.passive_stiffness_nm_per_rad", "40"),
+    (DEFAULT, "ankle.passive_damping_nms_per_rad", "20"),
+    (DEFAULT, "ankle.max_torque_nm", "120"),
+    (DEFAULT, "ankle.max_torque_nm", "\"none\""),
+    (DEFAULT, "ankle.toe_m", "0.18"),
+    (DEFAULT, "ankle.heel_m", "0.07"),
+    (DEFAULT, "controller.kind", "none"),
+    (DEFAULT, "controller.kind", "report"),
+    (DEFAULT, "controller.gain_nm_per_rad", "900"),
+    (DEFAULT, "controller.damping_nms_per_rad", "400"),
+    (DEFAULT, "controller.delay_s", "0.15"),
+    (DEFAULT, "controller.onset_s", "0.2"),
+    (DEFAULT, "controller.lean_weight", "0.5"),
+    (REPORT, "controller.reaction_time_s", "0.3"),
+    (REPORT, "controller.proportional_gain_nm_per_rad2", "20000"),
+    (REPORT, "controller.predictive_gain_nm_per_rad2", "20000"),
+    (REPORT, "controller.horizon_s", "0.2"),
+    (DEFAULT, "criteria.use", "[\"cop\", \"angle\", \"xcom\"]"),
+    (DEFAULT, "criteria.use", "[\"angle\"]"),
+    (DEFAULT, "criteria.forward_limit_deg", "2.0"),
+    (DEFAULT, "criteria.backward_limit_deg", "1.0"),
+    // The preset profile's values overridden one by one.
+    (DEFAULT, "profile.onset_s", "0.3"),
+    (DEFAULT, "profile.jerk_mps3", "4.0"),
+    (DEFAULT, "profile.peak_mps2", "-0.3"),
+    (DEFAULT, "profile.hold_s", "0.05"),
+    (DEFAULT, "profile.name", "bus-brake-1.0"),
+    (TRAPEZOID, "profile.onset_s", "0.3"),
+    (TRAPEZOID, "profile.jerk_mps3", "4.0"),
+    (TRAPEZOID, "profile.peak_mps2", "-0.3"),
+    (TRAPEZOID, "profile.hold_s", "0.05"),
+    (STEP, "profile.onset_s", "0.2"),
+    (STEP, "profile.accel_mps2", "-3.0"),
+    (STEP, "profile.duration_s", "0.5"),
+    (SAMPLES, "profile.time_s", "[0.0, 0.4, 0.8, 3.0]"),
+    (SAMPLES, "profile.accel_mps2", "[0.0, 0.0, -3.0, -3.0]"),
+    (CSV, "profile.csv", "tests/data/braking-log.csv"),
+    (DEFAULT, "initial.theta_rad", "0.01"),
+    (DEFAULT, "initial.omega_radps", "-0.02"),
+];
+
+/// Keys not set one by one here, and why.
+const NOT_SET_HERE: &[(&str, &str)] = &[
+    (
+        "preset",
+        "a whole scenario; covered by every base above being the preset `default`",
+    ),
+    ("name", "a label: no effect on the run"),
+    ("description", "a label: no effect on the run"),
+    ("passenger", "a table"),
+    ("ankle", "a table"),
+    ("controller", "a table"),
+    ("criteria", "a table"),
+    ("profile", "a table"),
+    ("initial", "a table"),
+    (
+        "population",
+        "a table: read only by `population` and `envelope --population`",
+    ),
+    (
+        "profile.kind",
+        "each kind needs its own required keys at once; every kind is a base above",
+    ),
+];
+
+/// The scenario file loader's working directory for relative CSV paths: the tests
+/// run in the crate directory, so `path` is a file there.
+fn scenario_path() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenario.toml")
+}
+
+fn load(base: &str, set: &[Override]) -> LoadedScenario {
+    load_str(base, Some(&scenario_path()), set)
+        .unwrap_or_else(|e| panic!("{base} with {set:?}: {e}"))
+}
+
+fn all_criteria(s: &Scenario) -> upright::Outcome {
+    simulate(
+        s,
+        &RunOptions {
+            record_trajectory: false,
+            stop: StopRule::AllCriteria,
+        },
+    )
+    .unwrap()
+    .outcome
+}
+
+/// A key varied at the value it already has, other than `key`.
+fn neutral_axis(key: &str, s: &Scenario) -> Axis {
+    let text = match &s.profile {
+        Profile::Trapezoid(t) if key != "profile.jerk_mps3" => {
+            format!("profile.jerk_mps3={}", t.jerk_mps3)
+        }
+        _ if key != "initial.theta_rad" => format!("initial.theta_rad={}", s.initial.theta_rad),
+        _ => format!("initial.omega_radps={}", s.initial.omega_radps),
+    };
+    Axis::parse(&text).unwrap()
+}
+
+#[test]
+fn every_key_is_covered() {
+    for key in all_keys() {
+        let covered =
+            CASES.iter().any(|(_, k, _)| *k == key) || NOT_SET_HERE.iter().any(|(k, _)| *k == key);
+        assert!(
+            covered,
+            "`{key}` is a scenario key that no agreement case sets: add a case to CASES (or the reason to NOT_SET_HERE)"
+        );
+    }
+    for (_, k, _) in CASES {
+        assert!(all_keys().contains(&k.to_string()), "`{k}` is not a key");
+    }
+}
+
+#[test]
+fn simulate_sweep_envelope_and_population_agree_on_every_key() {
+    let mut ws = Workspace::default();
+    for &(base, key, value) in CASES {
+        let what = format!("{key}={value} on {base:?}");
+        let set = Override::parse(&format!("{key}={value}")).unwrap();
+        let plain = load(base, &[]);
+        let loaded = load(base, std::slice::from_ref(&set));
+        let s = &loaded.scenario;
+        let outcome = all_criteria(s);
+        if key != "measured_foot_off_s" {
+            assert_ne!(*s, plain.scenario, "{what}: the value is the default");
+        }
+
+        // A one-case sweep of the key.
+        let sweep = Sweep::new(
+            &plain,
+            Some(&scenario_path()),
+            vec![Axis::parse(&format!("{key}={value}")).unwrap()],
+        )
+        .unwrap_or_else(|e| panic!("{what}: --vary: {e}"));
+        assert_eq!(sweep.scenario(0).as_ref(), Ok(s), "{what}: --vary");
+        assert_eq!(
+            sweep.evaluate(&mut ws, 0).unwrap().outcome,
+            outcome,
+            "{what}: --vary"
+        );
+
+        // The key set with `--set`, another key varied at the value it has.
+        let axis = neutral_axis(key, s);
+        let sweep = Sweep::new(&loaded, Some(&scenario_path()), vec![axis.clone()])
+            .unwrap_or_else(|e| panic!("{what}: --set with --vary {axis:?}: {e}"));
+        assert_eq!(
+            sweep.scenario(0).as_ref(),
+            Ok(s),
+            "{what}: --set, --vary {}",
+            axis.key
+        );
+        assert_eq!(
+            sweep.evaluate(&mut ws, 0).unwrap().outcome,
+            outcome,
+            "{what}: --set, --vary {}",
+            axis.key
+        );
+
+        // The envelope's check of this very pulse.
+        if let Profile::Trapezoid(t) = &s.profile {
+            let spec = EnvelopeSpec::of(&loaded, vec![t.jerk_mps3], 6.0);
+            let pulse = pulse_scenario(
+                &spec,
+                &spec.base,
+                t.jerk_mps3,
+                t.peak_mps2,
+                s.passenger.facing,
+            );
+            assert_eq!(&pulse, s, "{what}: envelope");
+            assert_eq!(
+                run_case(&mut ws, &pulse).unwrap().outcome,
+                outcome,
+                "{what}: envelope"
+            );
+        }
+
+        // The resolved scenario, written as a file and read back, reruns to the bits.
+        let text = toml::to_string(&scenario_to_table(s)).unwrap();
+        let rerun = load_str(&text, None, &[]).unwrap_or_else(|e| panic!("{what}: {e}\n{text}"));
+        assert_eq!(&rerun.scenario, s, "{what}: rerun from\n{text}");
+        assert_eq!(all_criteria(&rerun.scenario), outcome, "{what}: rerun");
+
+        // A population case keeps the base's profile, criteria, timing and initial
+        // state, and its own scenario reruns from its file to the same bits.
+        let population = Population::from_scenario_table(&loaded.table).unwrap();
+        let person = population.draw(1, 0);
+        let case = person.scenario(s);
+        let before = person.scenario(&plain.scenario);
+        let carried = key.starts_with("profile.")
+            || key.starts_with("criteria.")
+            || key.starts_with("initial.")
+            || matches!(
+                key,
+                "duration_s" | "time_step_s" | "controller.onset_s" | "controller.lean_weight"
+            );
+        if carried {
+            assert_ne!(case, before, "{what}: the population case dropped it");
+        }
+        let text = toml::to_string(&scenario_to_table(&case)).unwrap();
+        let rerun = load_str(&text, None, &[]).unwrap();
+        assert_eq!(rerun.scenario, case, "{what}: population case rerun");
+        assert_eq!(
+            all_criteria(&rerun.scenario),
+            run_case(&mut ws, &case).unwrap().outcome,
+            "{what}: population case"
+        );
+    }
+}
