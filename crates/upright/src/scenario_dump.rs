@@ -7,7 +7,7 @@
 //! key here does not compile.
 
 use crate::ankle::Ankle;
-use crate::controller::{Controller, DelayedPd, ReportController};
+use crate::controller::{Activation, Controller, DelayedPd, ReportController};
 use crate::criteria::Criteria;
 use crate::passenger::Passenger;
 use crate::profile::{Profile, Samples, Step, Trapezoid};
@@ -31,18 +31,29 @@ pub fn scenario_to_table(s: &Scenario) -> Table {
     t.insert("time_step_s".into(), (*time_step_s).into());
     t.insert("passenger".into(), passenger_table(passenger).into());
     t.insert("ankle".into(), ankle_table(ankle).into());
-    t.insert("controller".into(), controller_table(controller).into());
+    let (controller, model) = controller_tables(controller);
+    t.insert("controller".into(), controller.into());
+    if !model.is_empty() {
+        t.insert("model".into(), model.into());
+    }
     t.insert("criteria".into(), criteria_table(criteria).into());
     t.insert("profile".into(), profile_table(profile).into());
     let InitialState {
         theta_rad,
         omega_radps,
+        ankle_torque_nm,
     } = initial;
-    t.insert(
-        "initial".into(),
-        table([("theta_rad", *theta_rad), ("omega_radps", *omega_radps)]).into(),
-    );
+    let mut i = table([("theta_rad", *theta_rad), ("omega_radps", *omega_radps)]);
+    if let Some(x) = ankle_torque_nm {
+        i.insert("ankle_torque_nm".into(), Value::Float(*x));
+    }
+    t.insert("initial".into(), i.into());
     t
+}
+
+/// A strength-like value: the number, or "none".
+fn limit(x: Option<f64>) -> Value {
+    x.map_or_else(|| Value::from("none"), Value::Float)
 }
 
 fn table<const N: usize>(pairs: [(&str, f64); N]) -> Table {
@@ -74,7 +85,8 @@ fn ankle_table(a: &Ankle) -> Table {
     let Ankle {
         passive_stiffness_nm_per_rad,
         passive_damping_nms_per_rad,
-        max_torque_nm,
+        max_plantarflexion_nm,
+        max_dorsiflexion_nm,
         toe_m,
         heel_m,
     } = a;
@@ -88,13 +100,17 @@ fn ankle_table(a: &Ankle) -> Table {
         ("heel_m", *heel_m),
     ]);
     t.insert(
-        "max_torque_nm".into(),
-        max_torque_nm.map_or_else(|| Value::from("none"), Value::Float),
+        "max_plantarflexion_nm".into(),
+        limit(*max_plantarflexion_nm),
     );
+    t.insert("max_dorsiflexion_nm".into(), limit(*max_dorsiflexion_nm));
     t
 }
 
-fn controller_table(c: &Controller) -> Table {
+/// The `[controller]` table, and the `[model]` keys that only a model sets (the
+/// delayed-PD's lean filter, gain growth and activation).
+fn controller_tables(c: &Controller) -> (Table, Table) {
+    let mut model = Table::new();
     let (kind, mut t) = match c {
         Controller::None => ("none", Table::new()),
         Controller::DelayedPd(DelayedPd {
@@ -103,16 +119,45 @@ fn controller_table(c: &Controller) -> Table {
             delay_s,
             onset_s,
             lean_weight,
-        }) => (
-            "delayed-pd",
-            table([
-                ("gain_nm_per_rad", *gain_nm_per_rad),
-                ("damping_nms_per_rad", *damping_nms_per_rad),
-                ("delay_s", *delay_s),
-                ("onset_s", *onset_s),
-                ("lean_weight", *lean_weight),
-            ]),
-        ),
+            lean_time_constant_s,
+            gain_growth_per_rad,
+            accel_gain_nms2_per_rad,
+            activation,
+        }) => {
+            model = table([
+                ("lean_time_constant_s", *lean_time_constant_s),
+                ("gain_growth_per_rad", *gain_growth_per_rad),
+            ]);
+            match activation {
+                None => {
+                    model.insert("activation_radps".into(), "none".into());
+                }
+                Some(Activation {
+                    natural_frequency_radps,
+                    damping_ratio,
+                }) => {
+                    model.insert(
+                        "activation_radps".into(),
+                        Value::Float(*natural_frequency_radps),
+                    );
+                    model.insert(
+                        "activation_damping_ratio".into(),
+                        Value::Float(*damping_ratio),
+                    );
+                }
+            }
+            (
+                "delayed-pd",
+                table([
+                    ("gain_nm_per_rad", *gain_nm_per_rad),
+                    ("damping_nms_per_rad", *damping_nms_per_rad),
+                    ("delay_s", *delay_s),
+                    ("onset_s", *onset_s),
+                    ("lean_weight", *lean_weight),
+                    ("accel_gain_nms2_per_rad", *accel_gain_nms2_per_rad),
+                ]),
+            )
+        }
         Controller::Report(ReportController {
             reaction_time_s,
             proportional_gain_nm_per_rad2,
@@ -132,7 +177,7 @@ fn controller_table(c: &Controller) -> Table {
         ),
     };
     t.insert("kind".into(), kind.into());
-    t
+    (t, model)
 }
 
 fn criteria_table(c: &Criteria) -> Table {
@@ -153,30 +198,35 @@ fn criteria_table(c: &Criteria) -> Table {
 }
 
 /// The degrees that the file reader turns into exactly `rad` (`deg.to_radians()`),
-/// when there is such a number near `rad.to_degrees()` (always, for limits that were
-/// read from degrees); else `rad.to_degrees()`.
+/// when there is such a number (always, for limits that were read from degrees).
 pub fn degrees_for(rad: f64) -> f64 {
-    let d = rad.to_degrees();
-    if !d.is_finite() || d == 0.0 {
-        return d;
+    preimage(rad, rad.to_degrees(), f64::to_radians)
+}
+
+/// A float `y` near `guess` with `f(y) == target` exactly, when one lies within 64
+/// floats of it (`f` is monotonic and close to linear); else `guess`. So a value the
+/// file gives in other units reads back to the same bits.
+fn preimage(target: f64, guess: f64, f: impl Fn(f64) -> f64) -> f64 {
+    if !guess.is_finite() || guess == 0.0 {
+        return guess;
     }
+    // The next float away from zero (`up`) or towards it.
     let step = |x: f64, up: bool| {
-        // The next float away from (up) or towards zero, for x of either sign.
         let bits = x.to_bits();
         f64::from_bits(if up { bits + 1 } else { bits - 1 })
     };
-    let (mut above, mut below) = (d, d);
+    let (mut away, mut towards) = (guess, guess);
     for _ in 0..64 {
-        if above.to_radians() == rad {
-            return above;
+        if f(away) == target {
+            return away;
         }
-        if below.to_radians() == rad {
-            return below;
+        if f(towards) == target {
+            return towards;
         }
-        above = step(above, true);
-        below = step(below, false);
+        away = step(away, true);
+        towards = step(towards, false);
     }
-    d
+    guess
 }
 
 fn profile_table(p: &Profile) -> Table {

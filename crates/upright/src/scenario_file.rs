@@ -415,6 +415,7 @@ const PD_KEYS: &[&str] = &[
     "delay_s",
     "onset_s",
     "lean_weight",
+    "accel_gain_nms2_per_rad",
 ];
 const REPORT_KEYS: &[&str] = &[
     "kind",
@@ -927,6 +928,9 @@ fn resolve_controller(
                 delay_s: s.f64("delay_s")?.unwrap_or(d.delay_s),
                 onset_s: s.f64("onset_s")?.unwrap_or(d.onset_s),
                 lean_weight: s.f64("lean_weight")?.unwrap_or(d.lean_weight),
+                accel_gain_nms2_per_rad: s
+                    .f64("accel_gain_nms2_per_rad")?
+                    .unwrap_or(d.accel_gain_nms2_per_rad),
                 ..d
             }))
         }

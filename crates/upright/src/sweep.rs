@@ -208,6 +208,7 @@ fn is_table_key(key: &str) -> bool {
             | "profile"
             | "initial"
             | "population"
+            | "model"
             | "preset"
             | "name"
             | "description"
