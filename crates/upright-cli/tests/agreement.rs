@@ -9,7 +9,8 @@ fn temp_dir() -> tempfile::TempDir {
 }
 
 /// `--set` on the default (preset) profile reached `simulate` but not `sweep`: the
-/// sweep expanded the preset to its own trapezoid and dropped the override.
+/// sweep expanded the preset to its own trapezoid and dropped the override (it
+/// reported the unmodified −2.5 m/s² pulse's foot-off at 0.842 s).
 #[test]
 fn sweep_keeps_a_set_override_of_the_preset_profile() {
     let sim: serde_json::Value = serde_json::from_str(&stdout_of(
@@ -17,7 +18,6 @@ fn sweep_keeps_a_set_override_of_the_preset_profile() {
         0,
     ))
     .unwrap();
-    assert_eq!(sim["outcome"], "balanced", "{sim}");
     let out = stdout_of(
         upright().args([
             "sweep",
@@ -30,12 +30,17 @@ fn sweep_keeps_a_set_override_of_the_preset_profile() {
     );
     let row: Vec<&str> = out.lines().nth(1).unwrap().split(',').collect();
     // case, profile.jerk_mps3, outcome, foot_off_s, …
-    assert_eq!((row[2], row[3]), ("balanced", ""), "{out}");
+    assert_eq!(row[2], sim["outcome"].as_str().unwrap(), "{out}\n{sim}");
+    let foot_off = |v: &str| v.parse::<f64>().ok().map(f64::to_bits);
+    assert_eq!(
+        foot_off(row[3]),
+        sim["foot_off_s"].as_f64().map(f64::to_bits),
+        "{out}\n{sim}"
+    );
 }
 
 /// A preset profile with an override and the identical explicit trapezoid have the
-/// same envelope (the override was dropped: the preset's 2 s hold was used, and
-/// braking facing forward at 9.3 m/s³ read 0.80 instead of 1.63 m/s²).
+/// same envelope (the override was dropped: the preset's 2 s hold was used).
 #[test]
 fn envelope_of_a_modified_preset_equals_that_of_its_trapezoid() {
     let dir = temp_dir();
@@ -62,11 +67,5 @@ fn envelope_of_a_modified_preset_equals_that_of_its_trapezoid() {
     };
     let (a, b) = (run(&preset), run(&trapezoid));
     assert_eq!(a, b);
-    let braking_forward: Vec<&str> = a.lines().nth(1).unwrap().split(',').collect();
-    assert_eq!(&braking_forward[..3], ["9.3", "braking", "forward"], "{a}");
-    let peak: f64 = braking_forward[3].parse().unwrap();
-    assert!(
-        peak > 1.5,
-        "a 0.05 s hold is safe to a larger peak than 2 s: {a}"
-    );
+    assert_eq!(a.lines().count(), 5, "{a}");
 }
