@@ -1,6 +1,8 @@
 //! The `upright` command's glue: argument types, scenario loading, output writing
 //! and figures. No physics here; it all lives in the `upright` library crate.
 
+#[macro_use]
+pub mod out;
 pub mod args;
 pub mod atomic;
 pub mod commands;

@@ -6,12 +6,14 @@
 //! - `errors`: exit statuses and messages for bad input; no partial output.
 //! - `reproduce`: the report's table and `presets`.
 //! - `sweeps`: `sweep`, `population`, `envelope`: output shapes, exit statuses.
+//! - `streams`: a closed or full stdout, a full stderr.
 
 mod bad_input;
 mod errors;
 mod files;
 mod reproduce;
 mod simulate;
+mod streams;
 mod sweeps;
 
 use assert_cmd::Command;

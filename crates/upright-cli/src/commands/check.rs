@@ -8,18 +8,18 @@ use crate::summary::describe_model;
 pub fn run(args: &CheckArgs) -> CliResult {
     let loaded = super::simulate::load(Some(&args.scenario), &args.set, None)?;
     for w in &loaded.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     let s = &loaded.scenario;
-    println!("{}: ok", args.scenario.display());
-    println!(
+    outln!("{}: ok", args.scenario.display())?;
+    outln!(
         "  passenger {} facing {}; profile {}",
         loaded.passenger_label,
         s.passenger.facing.name(),
         loaded.profile_label
-    );
-    println!("  {}", describe_model(s));
-    println!(
+    )?;
+    outln!("  {}", describe_model(s))?;
+    outln!(
         "  criteria {}; {} s at {} s steps",
         s.criteria
             .enabled
@@ -29,6 +29,6 @@ pub fn run(args: &CheckArgs) -> CliResult {
             .join(", "),
         s.duration_s,
         s.time_step_s
-    );
+    )?;
     Ok(())
 }

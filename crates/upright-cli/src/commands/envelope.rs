@@ -105,7 +105,7 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
     let started = Instant::now();
     let points = pool.install(|| envelope(&spec, &subjects));
     let sims: u64 = points.iter().map(|p| p.simulations).sum();
-    eprintln!(
+    errln!(
         "envelope: {} points, {sims} simulations in {:.2} s on {} threads",
         points.len(),
         started.elapsed().as_secs_f64(),
@@ -119,11 +119,9 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
             p.facing.name()
         );
         if let Some(e) = &p.error {
-            eprintln!(
-                "warning: {what}: a case could not be simulated, the point is incomplete: {e}"
-            );
+            errln!("warning: {what}: a case could not be simulated, the point is incomplete: {e}");
         } else if p.unsafe_peak_mps2 == Some(0.0) {
-            eprintln!(
+            errln!(
                 "warning: {what}: balance is lost even without a pulse (check the initial state)"
             );
         }
@@ -132,13 +130,13 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
     match &args.run.output {
         Some(path) => write_atomic(path, csv.as_bytes())
             .with_context(|| format!("writing {}", path.display()))?,
-        None => print!("{csv}"),
+        None => out!("{csv}")?,
     }
     if let Some(dir) = &args.run.plot {
         let subtitle = format!("largest peak that keeps {who} balanced (bisection to 0.01 m/s²)");
         let written = plot_sweep::write_envelope(dir, &loaded.name, &subtitle, &points)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
-        eprintln!("wrote {} figures to {}", written.len(), dir.display());
+        errln!("wrote {} figures to {}", written.len(), dir.display());
     }
     Ok(())
 }

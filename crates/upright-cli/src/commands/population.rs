@@ -130,9 +130,9 @@ pub fn run(args: &PopulationArgs) -> CliResult {
     let lines = summary.lines();
     let text = summary_text(&lines);
     if args.run.output.is_some() {
-        print!("{text}");
+        out!("{text}")?;
     } else {
-        eprint!("{text}");
+        err!("{text}");
     }
     if let Some(path) = &args.summary {
         write_atomic(path, summary_csv(&lines).as_bytes())
@@ -146,7 +146,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
         );
         let written = crate::plot_sweep::write_population(dir, &loaded.name, &subtitle, &lines)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
-        eprintln!("wrote {} figures to {}", written.len(), dir.display());
+        errln!("wrote {} figures to {}", written.len(), dir.display());
     }
     Ok(())
 }

@@ -7,25 +7,34 @@ use upright::scenario_presets::SCENARIO_PRESETS;
 
 /// Runs the command.
 pub fn run() -> CliResult {
-    println!("Passengers (passenger.preset):");
+    outln!("Passengers (passenger.preset):")?;
     for p in PASSENGER_PRESETS {
-        println!(
+        outln!(
             "  {:<12} stature {:.3} m, CoM {:.4} m, {:.1} kg — {}",
-            p.name, p.stature_m, p.com_height_m, p.mass_kg, p.source
-        );
+            p.name,
+            p.stature_m,
+            p.com_height_m,
+            p.mass_kg,
+            p.source
+        )?;
     }
-    println!("\nProfiles (profile.kind = \"preset\", profile.name):");
+    outln!("\nProfiles (profile.kind = \"preset\", profile.name):")?;
     for p in PROFILE_PRESETS {
         let t = &p.pulse;
-        println!(
+        outln!(
             "  {:<14} peak {:+.2} m/s², jerk {:.1} m/s³, onset {:.2} s, hold {:.1} s — {}",
-            p.name, t.peak_mps2, t.jerk_mps3, t.onset_s, t.hold_s, p.description
-        );
-        println!("  {:<14} source: {}", "", p.source);
+            p.name,
+            t.peak_mps2,
+            t.jerk_mps3,
+            t.onset_s,
+            t.hold_s,
+            p.description
+        )?;
+        outln!("  {:<14} source: {}", "", p.source)?;
     }
-    println!("\nScenarios (preset = \"...\" at the top of a scenario file):");
+    outln!("\nScenarios (preset = \"...\" at the top of a scenario file):")?;
     for p in SCENARIO_PRESETS {
-        println!("  {:<24} {}", p.name, p.description());
+        outln!("  {:<24} {}", p.name, p.description())?;
     }
     Ok(())
 }

@@ -117,21 +117,21 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         });
     }
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&rows).context("serialising the table")?
-        );
+        )?;
         return Ok(());
     }
-    println!("Reproducing Table 5.1 of Gurram, Gebel & Poojary (2021), \"Model of a standing bus passenger\".");
-    println!("NOTE: the report's acceleration pulses are not in its text. upright runs RECONSTRUCTED pulses");
-    println!("(presets report-low and report-high; see docs/reproduction.md), so differences include the reconstruction.");
-    println!("Columns: upright with the report's model (50 N·m/deg ankle, its controller, its 10°/8° angle rule),");
-    println!("the same with the foot's CoP limit added, upright's default literature model, then the report's");
-    println!(
+    outln!("Reproducing Table 5.1 of Gurram, Gebel & Poojary (2021), \"Model of a standing bus passenger\".")?;
+    outln!("NOTE: the report's acceleration pulses are not in its text. upright runs RECONSTRUCTED pulses")?;
+    outln!("(presets report-low and report-high; see docs/reproduction.md), so differences include the reconstruction.")?;
+    outln!("Columns: upright with the report's model (50 N·m/deg ankle, its controller, its 10°/8° angle rule),")?;
+    outln!("the same with the foot's CoP limit added, upright's default literature model, then the report's")?;
+    outln!(
         "published model time and the volunteer time; Δ = upright (report's model) − volunteer.\n"
-    );
-    println!(
+    )?;
+    outln!(
         "{:<12} {:<7} {:>18} {:>18} {:>18} {:>8} {:>9} {:>8} {:>8}",
         "profile",
         "facing",
@@ -142,9 +142,9 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         "volunteer",
         "Δ",
         "Δ report"
-    );
+    )?;
     for r in &rows {
-        println!(
+        outln!(
             "{:<12} {:<7} {:>18} {:>18} {:>18} {:>7.3}s {:>8.3}s {:>8} {:>8}",
             format!("{} profile", r.profile),
             r.facing,
@@ -155,11 +155,11 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
             r.volunteer_s,
             diff(r.upright_report_model.foot_off_s, r.volunteer_s),
             format!("{:+.3}", r.report_model_s - r.volunteer_s),
-        );
+        )?;
     }
-    println!("\n\"kept\": no foot-off within the run; the signed peak tilt is shown instead.");
+    outln!("\n\"kept\": no foot-off within the run; the signed peak tilt is shown instead.")?;
     if record {
-        println!("Figures: {}", args.plot.display());
+        outln!("Figures: {}", args.plot.display())?;
     }
     Ok(())
 }

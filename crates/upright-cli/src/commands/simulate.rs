@@ -52,7 +52,7 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         args.profile_csv.as_deref(),
     )?;
     for w in &loaded.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     let record = args.trajectory.is_some() || args.plot.is_some();
     let result = simulate(
@@ -77,17 +77,17 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         let written = write_figures(dir, &loaded.name, &input)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
         if !args.json {
-            eprintln!("wrote {} figures to {}", written.len(), dir.display());
+            errln!("wrote {} figures to {}", written.len(), dir.display());
         }
     }
     if args.json {
         let summary = Summary::new(&loaded, &result);
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&summary).context("serialising the summary")?
-        );
+        )?;
     } else {
-        print!("{}", human(&loaded, &result));
+        out!("{}", human(&loaded, &result))?;
     }
     Ok(())
 }

@@ -128,14 +128,15 @@ pub(crate) fn stream_rows<T: Send>(
             let mut w = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
             match write_all(&mut w) {
                 Ok(d) => d,
-                // A closed pipe (`| head`) is the reader's choice, not a failure.
-                Err(e)
-                    if e.downcast_ref::<std::io::Error>()
-                        .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe) =>
-                {
-                    0
-                }
-                Err(e) => return Err(e.context("writing to stdout").into()),
+                // A closed pipe (`| head`) is the reader's choice, not a failure
+                // (crate::out); anything else (a full disk) is.
+                Err(e) => match e.downcast::<std::io::Error>() {
+                    Ok(io) => {
+                        crate::out::stdout_error(io)?;
+                        0
+                    }
+                    Err(e) => return Err(e.context("writing to stdout").into()),
+                },
             }
         }
     };
@@ -151,7 +152,7 @@ pub(crate) fn stream_rows<T: Send>(
 pub(crate) fn exit_if_interrupted(s: &Streamed, n: u64, output: Option<&Path>) {
     if s.interrupted {
         let place = output.map_or("stdout".to_string(), |p| p.display().to_string());
-        eprintln!(
+        errln!(
             "interrupted: {place} holds the first {} of {n} cases (whole rows, a valid CSV)",
             s.done
         );
@@ -254,12 +255,12 @@ impl Tally {
 
     pub fn report(&self, what: &str, s: &Streamed, threads: usize) {
         let rate = s.done as f64 / s.seconds.max(1e-9);
-        eprintln!(
+        errln!(
             "{what}: {} cases ({} lost balance, {} balanced, {} invalid) in {:.3} s, {:.0} cases/s on {threads} threads",
             s.done, self.lost, self.balanced, self.invalid, s.seconds, rate
         );
         if let Some((case, e)) = &self.first_invalid {
-            eprintln!(
+            errln!(
                 "warning: case {case} (and {} more) could not be simulated: {e}",
                 self.invalid - 1
             );
@@ -292,7 +293,7 @@ pub(crate) fn load_base(
     parse_overrides(&run.set)?;
     let loaded = load(scenario, &run.set, None)?;
     for w in &loaded.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     Ok(loaded)
 }
@@ -362,9 +363,9 @@ pub fn run(args: &SweepArgs) -> CliResult {
         let written = plot_sweep::write_heat_map(dir, &loaded.name, &sweep, &foot_off)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
         if written.is_empty() {
-            eprintln!("note: a heat map needs exactly two numeric --vary keys; no figure written");
+            errln!("note: a heat map needs exactly two numeric --vary keys; no figure written");
         } else {
-            eprintln!("wrote {} figures to {}", written.len(), dir.display());
+            errln!("wrote {} figures to {}", written.len(), dir.display());
         }
     }
     Ok(())
