@@ -1,22 +1,55 @@
-//! Output files appear complete or not at all: write to a temporary file beside the
-//! target, then rename it over the target. A failing run leaves an existing file as
-//! it was. A target that exists and is not a regular file (`/dev/null`,
-//! `/dev/stdout`, a FIFO) is written in place: renaming over it would replace the
-//! device with a file.
+//! Output files appear complete, all together, or not at all (docs/robustness.md,
+//! "Output files").
+//!
+//! - Each output is written to a temporary file in the target's own directory
+//!   (so the rename is atomic), created exclusively (`O_EXCL`: a planted file or
+//!   symlink at that name is never followed nor overwritten) under a random name
+//!   `.NAME.upright-tmp-PID-RANDOM`, with mode 0600 while it is written, then given
+//!   the target's mode (an existing target's, else 0666 less the umask).
+//! - The temporary files of a run are *staged*: nothing is renamed until the run has
+//!   succeeded, and then [`commit`] renames them all over their targets. A failing
+//!   run, Ctrl-C or SIGTERM removes them ([`rollback`], [`abort`]), and every target
+//!   is left as it was. Directories the run created for its figures are removed
+//!   again if they are still empty.
+//! - A target that is a symlink is followed (to any depth): the file it points to is
+//!   replaced atomically and the link stays a link.
+//! - A target that exists and is neither a regular file nor a directory
+//!   (`/dev/null`, `/dev/stdout`, a FIFO) is written in place at once, never
+//!   staged: renaming over it would replace the device with a file.
+//!
+//! Before the first case runs, commands check every output path with
+//! [`check_file`] and [`check_dir`], so a wrong path fails in milliseconds.
 
+use crate::error::{CliError, CliResult};
 use anyhow::{Context, Result};
 use std::fs;
+use std::hash::{BuildHasher, Hasher};
 use std::io::Write;
+use std::os::unix::fs::{OpenOptionsExt, PermissionsExt};
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
 
-/// A temporary path in the same directory as `target` (so the rename is atomic).
-pub fn temp_path_for(target: &Path) -> PathBuf {
-    let name = target
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".into());
-    let tmp = format!(".{name}.upright-tmp-{}", std::process::id());
-    target.with_file_name(tmp)
+/// A written temporary file waiting to be renamed over its target.
+struct Staged {
+    temp: PathBuf,
+    target: PathBuf,
+}
+
+/// The run's staged files, and the directories it created (in creation order).
+struct Pending {
+    staged: Vec<Staged>,
+    temps_in_progress: Vec<PathBuf>,
+    created_dirs: Vec<PathBuf>,
+}
+
+static PENDING: Mutex<Pending> = Mutex::new(Pending {
+    staged: Vec::new(),
+    temps_in_progress: Vec::new(),
+    created_dirs: Vec::new(),
+});
+
+fn pending() -> MutexGuard<'static, Pending> {
+    PENDING.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Whether `target` exists and is something other than a regular file or a
@@ -25,13 +58,132 @@ pub fn is_special(target: &Path) -> bool {
     fs::metadata(target).is_ok_and(|m| !m.is_file() && !m.is_dir())
 }
 
-/// Writes `bytes` to `target` atomically.
+/// The file `target` names once symlinks are followed: the target itself when it
+/// is not a symlink (or does not exist), else the end of its chain of links (which
+/// need not exist yet). Stops after 40 links, as the kernel does.
+pub fn resolve(target: &Path) -> PathBuf {
+    let mut path = target.to_path_buf();
+    for _ in 0..40 {
+        match fs::read_link(&path) {
+            Ok(next) => {
+                path = match path.parent() {
+                    Some(dir) if next.is_relative() => dir.join(next),
+                    _ => next,
+                };
+            }
+            Err(_) => return path,
+        }
+    }
+    path
+}
+
+/// The directory a file path lives in (`.` for a bare name).
+fn parent_dir(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// A random 64-bit number (std's per-process random hash keys, a counter and the
+/// clock): enough that names are unpredictable; `O_EXCL` makes them safe.
+fn random_u64() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u64(COUNTER.fetch_add(1, Ordering::Relaxed));
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    h.write_u128(now);
+    h.finish()
+}
+
+/// Creates a new temporary file beside `target` (same directory, same extension),
+/// exclusively and with mode 0600, and records it so that a signal removes it.
+fn create_temp(target: &Path) -> Result<(fs::File, PathBuf)> {
+    let dir = parent_dir(target);
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".into());
+    let ext = target
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    let mut last_error = None;
+    for _ in 0..64 {
+        let tmp = dir.join(format!(
+            ".{name}.upright-tmp-{}-{:016x}{ext}",
+            std::process::id(),
+            random_u64()
+        ));
+        let mut p = pending();
+        match fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .mode(0o600)
+            .open(&tmp)
+        {
+            Ok(f) => {
+                p.temps_in_progress.push(tmp.clone());
+                return Ok((f, tmp));
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last_error = Some(e),
+            Err(e) => {
+                return Err(e).with_context(|| format!("cannot create a file in {}", dir.display()))
+            }
+        }
+    }
+    Err(last_error.expect("64 tries")).context("no free temporary name")
+}
+
+/// Forgets a temporary file that was removed.
+fn discard(tmp: &Path) {
+    let mut p = pending();
+    let _ = fs::remove_file(tmp);
+    p.temps_in_progress.retain(|t| t != tmp);
+}
+
+/// Marks a written temporary file as staged for `target`, with `target`'s mode.
+fn stage(tmp: PathBuf, target: PathBuf) -> Result<()> {
+    let mode = final_mode(&target);
+    fs::set_permissions(&tmp, fs::Permissions::from_mode(mode))
+        .with_context(|| format!("cannot set the mode of {}", tmp.display()))?;
+    let mut p = pending();
+    p.temps_in_progress.retain(|t| t != &tmp);
+    p.staged.push(Staged { temp: tmp, target });
+    Ok(())
+}
+
+/// The mode the finished file gets: an existing target's, else 0666 less the umask.
+fn final_mode(target: &Path) -> u32 {
+    match fs::metadata(target) {
+        Ok(m) => m.permissions().mode() & 0o7777,
+        Err(_) => 0o666 & !umask(),
+    }
+}
+
+/// The process's umask, read from /proc (changing it to read it would race with
+/// other threads); 0o022 when /proc is not there.
+fn umask() -> u32 {
+    fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("Umask:"))
+                .and_then(|v| u32::from_str_radix(v.trim(), 8).ok())
+        })
+        .unwrap_or(0o022)
+}
+
+/// Stages `bytes` for `target`.
 pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<()> {
     write_atomic_with(target, |f| f.write_all(bytes).map_err(Into::into))
 }
 
-/// Creates a temporary file, lets `fill` write it, then renames it to `target`.
-/// On any error the temporary file is removed and `target` is untouched. A special
+/// Creates a temporary file, lets `fill` write it, and stages it for `target`
+/// ([`commit`] renames it). On any error the temporary file is removed. A special
 /// target (see [`is_special`]) is opened and written in place instead.
 pub fn write_atomic_with(
     target: &Path,
@@ -44,53 +196,180 @@ pub fn write_atomic_with(
             .with_context(|| format!("cannot open {}", target.display()))?;
         return fill(&mut f);
     }
-    let tmp = temp_path_for(target);
-    let result = (|| {
-        let mut f =
-            fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-        fill(&mut f)?;
-        f.sync_all().ok();
-        fs::rename(&tmp, target).with_context(|| format!("cannot write {}", target.display()))
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+    let real = resolve(target);
+    let (mut f, tmp) = create_temp(&real)?;
+    let result = fill(&mut f).and_then(|()| {
+        f.sync_all()
+            .with_context(|| format!("cannot write {}", real.display()))
+    });
+    drop(f);
+    match result {
+        Ok(()) => stage(tmp.clone(), real).inspect_err(|_| discard(&tmp)),
+        Err(e) => {
+            discard(&tmp);
+            Err(e)
+        }
     }
-    result
 }
 
 /// Lets `render` write to a temporary path (for libraries that want a path, like
-/// plotters), then renames it to `target`. On error the temporary file is removed.
+/// plotters; the path keeps the target's extension, which image encoders go by),
+/// then stages it for `target`. On error the temporary file is removed.
 pub fn render_atomic(target: &Path, render: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     if is_special(target) {
         // Render to a temporary file elsewhere, then copy it into the device.
-        let dir = std::env::temp_dir();
-        let name = target
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let tmp = dir
-            .join(format!(".{name}.upright-tmp-{}", std::process::id()))
-            .with_extension(target.extension().unwrap_or_default());
+        let name = target.file_name().unwrap_or_default();
+        let (f, tmp) = create_temp(&std::env::temp_dir().join(name))?;
+        drop(f);
         let result = render(&tmp).and_then(|()| {
             let bytes = fs::read(&tmp).with_context(|| format!("cannot read {}", tmp.display()))?;
             write_atomic(target, &bytes)
         });
-        let _ = fs::remove_file(&tmp);
+        discard(&tmp);
         return result;
     }
-    let ext = target
-        .extension()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    // Keep the extension: image encoders choose the format from it.
-    let tmp = temp_path_for(target).with_extension(ext);
-    let result = render(&tmp).and_then(|()| {
-        fs::rename(&tmp, target).with_context(|| format!("cannot write {}", target.display()))
-    });
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+    let real = resolve(target);
+    let (f, tmp) = create_temp(&real)?;
+    drop(f);
+    match render(&tmp) {
+        Ok(()) => stage(tmp.clone(), real).inspect_err(|_| discard(&tmp)),
+        Err(e) => {
+            discard(&tmp);
+            Err(e)
+        }
+    }
+}
+
+/// `fs::create_dir_all`, remembering the directories it created so that a failing
+/// run can remove them again.
+pub fn create_dir_all(dir: &Path) -> Result<()> {
+    let mut missing = Vec::new();
+    let mut d = Some(dir);
+    while let Some(p) = d.filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
+        missing.push(p.to_path_buf());
+        d = p.parent();
+    }
+    fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    pending().created_dirs.extend(missing.into_iter().rev());
+    Ok(())
+}
+
+/// Renames every staged file over its target: the run succeeded. Stops at the
+/// first failure and removes the temporary files left.
+pub fn commit() -> Result<()> {
+    let mut p = pending();
+    let staged = std::mem::take(&mut p.staged);
+    p.created_dirs.clear();
+    let mut result = Ok(());
+    for s in staged {
+        if result.is_ok() {
+            result = fs::rename(&s.temp, &s.target)
+                .with_context(|| format!("cannot write {}", s.target.display()));
+        }
+        if result.is_err() {
+            let _ = fs::remove_file(&s.temp);
+        }
     }
     result
+}
+
+/// Removes every staged and half-written temporary file, and the directories the
+/// run created if they are empty: the run failed, no target changes.
+pub fn rollback() {
+    rollback_locked(&mut pending());
+}
+
+fn rollback_locked(p: &mut Pending) {
+    for s in p.staged.drain(..) {
+        let _ = fs::remove_file(&s.temp);
+    }
+    for t in p.temps_in_progress.drain(..) {
+        let _ = fs::remove_file(&t);
+    }
+    for d in p.created_dirs.drain(..).rev() {
+        let _ = fs::remove_dir(&d);
+    }
+}
+
+/// Rolls back and exits with `code`, holding the lock so that no new temporary
+/// file appears meanwhile (for signals; any thread may call it).
+pub fn abort(code: i32) -> ! {
+    let mut p = pending();
+    rollback_locked(&mut p);
+    std::process::exit(code)
+}
+
+/// Checks, before anything runs, that `path` (given with `flag`) can be written as
+/// a file: not a directory, in a directory that exists and takes new files.
+pub fn check_file(flag: &str, path: &Path) -> CliResult {
+    let shown = path.display();
+    if is_special(path) {
+        return Ok(());
+    }
+    let real = resolve(path);
+    if real.is_dir() {
+        return Err(unwritable(format!(
+            "{flag} {shown}: is a directory\n  fix: name a file, e.g. {flag} {}",
+            path.join("out.csv").display()
+        )));
+    }
+    let dir = parent_dir(&real);
+    match fs::metadata(&dir) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => {
+            return Err(unwritable(format!(
+                "{flag} {shown}: {} is a file, not a directory\n  fix: choose a path in an existing directory",
+                dir.display()
+            )))
+        }
+        Err(_) => {
+            return Err(unwritable(format!(
+                "{flag} {shown}: the directory {} does not exist\n  fix: create it first (mkdir -p {}) or choose another path",
+                dir.display(),
+                dir.display()
+            )))
+        }
+    }
+    probe(flag, path, &real)
+}
+
+/// Checks, before anything runs, that `dir` (given with `flag`) is a directory, or
+/// can be created as one.
+pub fn check_dir(flag: &str, dir: &Path) -> CliResult {
+    let shown = dir.display();
+    let mut existing = dir;
+    while !existing.as_os_str().is_empty() && fs::symlink_metadata(existing).is_err() {
+        existing = existing.parent().unwrap_or(Path::new(""));
+    }
+    if existing.as_os_str().is_empty() {
+        existing = Path::new(".");
+    }
+    if !existing.is_dir() {
+        return Err(unwritable(format!(
+            "{flag} {shown}: {} is not a directory\n  fix: name a directory for the figures, e.g. {flag} figs",
+            existing.display()
+        )));
+    }
+    probe(flag, dir, &existing.join("probe"))
+}
+
+/// Creates and removes a temporary file where `real` would be written.
+fn probe(flag: &str, path: &Path, real: &Path) -> CliResult {
+    let (f, tmp) = create_temp(real).map_err(|e| {
+        unwritable(format!(
+            "{flag} {}: cannot write there ({})\n  fix: choose a directory you can write to",
+            path.display(),
+            e.root_cause()
+        ))
+    })?;
+    drop(f);
+    discard(&tmp);
+    Ok(())
+}
+
+/// An output that cannot be written: exit status 1 (README, "Exit status").
+fn unwritable(message: String) -> CliError {
+    CliError::Other(anyhow::anyhow!(message))
 }
 
 #[cfg(test)]
@@ -118,5 +397,15 @@ mod tests {
         assert_eq!(reader.join().unwrap(), b"rows\n");
         assert!(is_special(&fifo), "the FIFO must not have been replaced");
         assert!(!is_special(&dir.path().join("absent")));
+    }
+
+    #[test]
+    fn resolve_follows_relative_and_dangling_links() {
+        let dir = tempfile::tempdir().unwrap();
+        let link = dir.path().join("link.csv");
+        std::os::unix::fs::symlink("sub/real.csv", &link).unwrap();
+        assert_eq!(resolve(&link), dir.path().join("sub/real.csv"));
+        let plain = dir.path().join("plain.csv");
+        assert_eq!(resolve(&plain), plain);
     }
 }

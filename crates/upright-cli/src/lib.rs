@@ -9,14 +9,27 @@ pub mod commands;
 pub mod error;
 pub mod plot;
 pub mod plot_sweep;
+pub mod signals;
 pub mod summary;
 pub mod trajectory_csv;
 
 use args::{Cli, Command};
-use error::CliResult;
+use error::{CliError, CliResult};
 
-/// Runs a parsed command line.
+/// Runs a parsed command line. Its output files are renamed into place together
+/// when it succeeds, and none of them when it fails (crate::atomic).
 pub fn run(cli: &Cli) -> CliResult {
+    signals::install();
+    match dispatch(cli) {
+        Ok(()) => atomic::commit().map_err(CliError::Other),
+        Err(e) => {
+            atomic::rollback();
+            Err(e)
+        }
+    }
+}
+
+fn dispatch(cli: &Cli) -> CliResult {
     match &cli.command {
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),

@@ -49,7 +49,7 @@ pub const FIGURE_NAMES: [&str; 5] = ["accel", "theta", "stiffness", "motion", "f
 pub fn write_figures(dir: &Path, stem: &str, input: &FigureInput) -> Result<Vec<PathBuf>> {
     let data = Data::new(input)?;
     ensure_font()?;
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    crate::atomic::create_dir_all(dir)?;
     let mut written = Vec::with_capacity(2 * FIGURE_NAMES.len());
     for figure in Figure::ALL {
         for ext in ["svg", "png"] {
@@ -1223,6 +1223,7 @@ mod tests {
             measured_foot_off_s: Some(0.9),
         };
         let written = write_figures(&out, "default", &input).expect("figures written");
+        crate::atomic::commit().unwrap();
         check_files(&out, "default", label, &written);
         let accel = std::fs::read_to_string(out.join("default-accel.svg")).unwrap();
         assert!(accel.contains("Vehicle acceleration"));
@@ -1244,6 +1245,7 @@ mod tests {
             measured_foot_off_s: None,
         };
         let written = write_figures(dir.path(), "balanced", &input).expect("figures written");
+        crate::atomic::commit().unwrap();
         check_files(dir.path(), "balanced", label, &written);
         let theta = std::fs::read_to_string(dir.path().join("balanced-theta.svg")).unwrap();
         assert!(theta.contains("balanced: no foot-off"));
@@ -1290,6 +1292,7 @@ mod tests {
             measured_foot_off_s: Some(f64::NAN),
         };
         write_figures(dir.path(), "zeros", &input).expect("figures written");
+        crate::atomic::commit().unwrap();
 
         result.trajectory = Some(Trajectory::default());
         result.end_s = 0.0;
@@ -1300,6 +1303,7 @@ mod tests {
             measured_foot_off_s: None,
         };
         write_figures(dir.path(), "empty", &input).expect("figures written");
+        crate::atomic::commit().unwrap();
     }
 
     #[test]
@@ -1336,6 +1340,7 @@ mod tests {
             measured_foot_off_s: Some(0.9),
         };
         write_figures(&dir, "default", &input).unwrap();
+        crate::atomic::commit().unwrap();
         let scenario = balanced_scenario();
         let result = run(&scenario, true);
         let input = FigureInput {
@@ -1345,6 +1350,7 @@ mod tests {
             measured_foot_off_s: None,
         };
         write_figures(&dir, "balanced", &input).unwrap();
+        crate::atomic::commit().unwrap();
 
         // Facing backward in a sudden step, only the angle criterion: a large
         // backward tilt before foot-off; a long label; a measured time past the end.
@@ -1364,6 +1370,7 @@ mod tests {
             measured_foot_off_s: Some(result.end_s + 0.2),
         };
         write_figures(&dir, "backward", &input).unwrap();
+        crate::atomic::commit().unwrap();
         println!("figures in {}", dir.display());
     }
 }

@@ -26,7 +26,7 @@ trait Draw {
 
 fn write<D: Draw>(dir: &Path, name: &str, d: &D) -> Result<Vec<PathBuf>> {
     ensure_font()?;
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    crate::atomic::create_dir_all(dir)?;
     let mut written = Vec::new();
     for ext in ["svg", "png"] {
         let path = dir.join(format!("{name}.{ext}"));

@@ -6,11 +6,16 @@
 //! - `errors`: exit statuses and messages for bad input; no partial output.
 //! - `reproduce`: the report's table and `presets`.
 //! - `sweeps`: `sweep`, `population`, `envelope`: output shapes, exit statuses.
+//! - `outputs`: output files are safe: symlinks, modes, checked before the run,
+//!   all replaced together or none.
+//! - `interrupts`: Ctrl-C and SIGTERM: exit statuses, truncated outputs, no temp files.
 //! - `streams`: a closed or full stdout, a full stderr.
 
 mod bad_input;
 mod errors;
 mod files;
+mod interrupts;
+mod outputs;
 mod reproduce;
 mod simulate;
 mod streams;
@@ -21,6 +26,14 @@ use assert_cmd::Command;
 /// The `upright` binary, run from the workspace root (so `scenarios/` resolves).
 pub fn upright() -> Command {
     let mut c = Command::cargo_bin("upright").expect("binary builds");
+    c.current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    c
+}
+
+/// The binary as a plain `std::process::Command` (to choose its stdout and stderr,
+/// or signal it), run from the workspace root.
+pub fn upright_process() -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_upright"));
     c.current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
     c
 }

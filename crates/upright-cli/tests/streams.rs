@@ -1,6 +1,7 @@
 //! Output streams: a closed stdout pipe ends the run quietly, a full stdout is an
 //! error (exit 1, one line), a full stderr changes nothing; never a panic.
 
+use crate::upright_process as upright;
 use std::process::{Output, Stdio};
 
 /// Every command that writes to stdout, with small sizes.
@@ -16,13 +17,6 @@ const COMMANDS: &[&[&str]] = &[
     &["sweep", "--vary", "profile.peak_mps2=-1:-2:3"],
     &["--help"],
 ];
-
-/// The binary as a plain `std::process::Command`, to choose its stdout and stderr.
-fn upright() -> std::process::Command {
-    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_upright"));
-    c.current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
-    c
-}
 
 fn no_panic(out: &Output, what: &str) {
     let err = String::from_utf8_lossy(&out.stderr);

@@ -83,6 +83,9 @@ pub fn run(args: &PopulationArgs) -> CliResult {
     let pool = pool(args.run.threads)?;
     let loaded = load_base(args.scenario.as_deref(), &args.run)?;
     let population = load_population(&loaded, &args.group)?;
+    if let Some(path) = &args.summary {
+        crate::atomic::check_file("--summary", path)?;
+    }
     let base = &loaded.scenario;
     let names = population.group_names();
     let header = format!(
@@ -138,7 +141,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
         write_atomic(path, summary_csv(&lines).as_bytes())
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    exit_if_interrupted(&streamed, args.n, args.run.output.as_deref());
+    exit_if_interrupted(&streamed, args.n, args.run.output.as_deref())?;
     if let Some(dir) = &args.run.plot {
         let subtitle = format!(
             "{} passengers, seed {}: foot-off time 5/25/50/75/95 % (box) and share lost with its 95 % interval",

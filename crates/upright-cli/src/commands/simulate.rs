@@ -54,6 +54,12 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     for w in &loaded.warnings {
         errln!("warning: {w}");
     }
+    if let Some(path) = &args.trajectory {
+        crate::atomic::check_file("--trajectory", path)?;
+    }
+    if let Some(dir) = &args.plot {
+        crate::atomic::check_dir("--plot", dir)?;
+    }
     let record = args.trajectory.is_some() || args.plot.is_some();
     let result = simulate(
         &loaded.scenario,

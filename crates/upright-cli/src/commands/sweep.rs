@@ -14,11 +14,11 @@ use crate::atomic::write_atomic_with;
 use crate::commands::simulate::{load, parse_overrides};
 use crate::error::{CliError, CliResult};
 use crate::plot_sweep;
+use crate::signals;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 use toml::Value;
 use upright::sweep::{
@@ -26,14 +26,6 @@ use upright::sweep::{
     LARGE_SWEEP_CASES,
 };
 use upright::Workspace;
-
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// Installs the Ctrl-C handler (once per process): it only raises a flag that the
-/// runner checks after each chunk.
-fn catch_ctrl_c() {
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
-}
 
 /// The rayon pool for `--threads` (all cores by default).
 pub(crate) fn pool(threads: Option<u16>) -> CliResult<rayon::ThreadPool> {
@@ -62,8 +54,8 @@ pub(crate) fn progress(n: u64, what: &str) -> ProgressBar {
 pub(crate) struct Streamed {
     /// Cases written.
     pub done: u64,
-    /// Stopped early by Ctrl-C.
-    pub interrupted: bool,
+    /// Stopped early by this signal (Ctrl-C or SIGTERM).
+    pub interrupted: Option<i32>,
     /// Wall time of the run \[s\].
     pub seconds: f64,
 }
@@ -71,6 +63,10 @@ pub(crate) struct Streamed {
 /// Evaluates cases `0..n` on `pool` and streams `header` and one CSV line per
 /// case (in case order) to `output` or stdout. `eval` returns the line (with its
 /// newline) and a value handed to `on_row`, in order, for summaries and figures.
+///
+/// Ctrl-C and SIGTERM are checked before every case (crate::signals): the cases in
+/// flight finish, no new one starts, and the output holds every row before the
+/// first case that did not run.
 pub(crate) fn stream_rows<T: Send>(
     pool: &rayon::ThreadPool,
     n: u64,
@@ -80,32 +76,45 @@ pub(crate) fn stream_rows<T: Send>(
     eval: impl Fn(&mut Workspace, u64) -> (String, T) + Sync + Send,
     mut on_row: impl FnMut(u64, T),
 ) -> CliResult<Streamed> {
-    catch_ctrl_c();
+    let _graceful = signals::Graceful::enter();
     let bar = progress(n, what);
     let started = Instant::now();
-    let mut interrupted = false;
+    let mut interrupted = None;
+    let eval_or_stop = |ws: &mut Workspace, i: u64| {
+        if signals::received().is_some() {
+            None
+        } else {
+            Some(eval(ws, i))
+        }
+    };
     let mut write_all = |w: &mut dyn Write| -> anyhow::Result<u64> {
         w.write_all(header.as_bytes())?;
         let mut io_error = None;
-        let done = {
-            run_chunked_in(Some(pool), n, CHUNK_CASES, &eval, |start, rows| {
-                let mut buf = String::with_capacity(rows.len() * 96);
-                for (k, (line, value)) in rows.into_iter().enumerate() {
-                    buf.push_str(&line);
-                    on_row(start + k as u64, value);
-                }
-                if let Err(e) = w.write_all(buf.as_bytes()) {
-                    io_error = Some(e);
-                    return false;
-                }
-                bar.set_position((start + CHUNK_CASES).min(n));
-                if INTERRUPTED.load(Ordering::SeqCst) {
-                    interrupted = true;
-                    return false;
-                }
-                true
-            })
-        };
+        let mut done = 0;
+        run_chunked_in(Some(pool), n, CHUNK_CASES, eval_or_stop, |_start, rows| {
+            let mut buf = String::with_capacity(rows.len() * 96);
+            let mut stopped = false;
+            for (line, value) in rows.into_iter().map_while(|row| {
+                row.or_else(|| {
+                    stopped = true;
+                    None
+                })
+            }) {
+                buf.push_str(&line);
+                on_row(done, value);
+                done += 1;
+            }
+            if let Err(e) = w.write_all(buf.as_bytes()) {
+                io_error = Some(e);
+                return false;
+            }
+            bar.set_position(done);
+            if stopped || signals::received().is_some() {
+                interrupted = signals::received();
+                return false;
+            }
+            true
+        });
         if let Some(e) = io_error {
             return Err(e.into());
         }
@@ -148,16 +157,19 @@ pub(crate) fn stream_rows<T: Send>(
     })
 }
 
-/// After Ctrl-C: say what was kept, and exit with status 130.
-pub(crate) fn exit_if_interrupted(s: &Streamed, n: u64, output: Option<&Path>) {
-    if s.interrupted {
+/// After Ctrl-C or SIGTERM: put the truncated outputs in place, say what was kept,
+/// and exit with status 128 + the signal (130 for Ctrl-C, 143 for SIGTERM).
+pub(crate) fn exit_if_interrupted(s: &Streamed, n: u64, output: Option<&Path>) -> CliResult {
+    if let Some(signal) = s.interrupted {
+        crate::atomic::commit()?;
         let place = output.map_or("stdout".to_string(), |p| p.display().to_string());
         errln!(
             "interrupted: {place} holds the first {} of {n} cases (whole rows, a valid CSV)",
             s.done
         );
-        std::process::exit(130);
+        std::process::exit(128 + signal);
     }
+    Ok(())
 }
 
 /// Formats a number for CSV: the shortest text that reads back to the same bits.
@@ -295,7 +307,19 @@ pub(crate) fn load_base(
     for w in &loaded.warnings {
         errln!("warning: {w}");
     }
+    check_outputs(run)?;
     Ok(loaded)
+}
+
+/// Checks `--output` and `--plot` before any case runs (crate::atomic).
+pub(crate) fn check_outputs(run: &RunArgs) -> CliResult {
+    if let Some(path) = &run.output {
+        crate::atomic::check_file("--output", path)?;
+    }
+    if let Some(dir) = &run.plot {
+        crate::atomic::check_dir("--plot", dir)?;
+    }
+    Ok(())
 }
 
 /// Runs the command.
@@ -358,7 +382,7 @@ pub fn run(args: &SweepArgs) -> CliResult {
         },
     )?;
     tally.report("sweep", &streamed, pool.current_num_threads());
-    exit_if_interrupted(&streamed, n, args.run.output.as_deref());
+    exit_if_interrupted(&streamed, n, args.run.output.as_deref())?;
     if let Some(dir) = &args.run.plot {
         let written = plot_sweep::write_heat_map(dir, &loaded.name, &sweep, &foot_off)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
@@ -374,6 +398,7 @@ pub fn run(args: &SweepArgs) -> CliResult {
 /// `--cases FILE`: the Python peers' cases, in the peers' result format.
 fn run_peer_cases(args: &SweepArgs, cases: &Path, pool: &rayon::ThreadPool) -> CliResult {
     let mut scenarios = read_peer_cases(cases)?;
+    check_outputs(&args.run)?;
     if let Some(dt) = args.time_step {
         for s in &mut scenarios {
             s.time_step_s = dt.min(s.controller.delay_s());
@@ -405,7 +430,7 @@ fn run_peer_cases(args: &SweepArgs, cases: &Path, pool: &rayon::ThreadPool) -> C
         |i, r| tally.add(i, &r),
     )?;
     tally.report("cases", &streamed, pool.current_num_threads());
-    exit_if_interrupted(&streamed, n, args.run.output.as_deref());
+    exit_if_interrupted(&streamed, n, args.run.output.as_deref())?;
     if tally.invalid > 0 {
         return Err(CliError::Input(format!(
             "{} of the cases could not be simulated; the first: {}",

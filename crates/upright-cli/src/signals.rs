@@ -1,0 +1,102 @@
+//! Ctrl-C (SIGINT) and SIGTERM.
+//!
+//! The signal handler only writes the signal's number to a pipe; a thread reads
+//! it and decides, outside signal context:
+//!
+//! - while a runner that checks between cases is active ([`Graceful`]), the first
+//!   signal is recorded ([`received`]) and the runner stops after the cases in
+//!   flight, writes a valid truncated output and exits with 128 + the signal (130
+//!   for Ctrl-C, 143 for SIGTERM);
+//! - otherwise, and for a second signal always, the run stops at once: its
+//!   temporary files are removed, no target is touched (crate::atomic::abort), and
+//!   the exit status is 128 + the signal.
+//!
+//! SIGKILL cannot be caught: its temporary files stay (`.NAME.upright-tmp-PID-…`).
+
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
+use std::sync::Once;
+
+static WRITE_FD: AtomicI32 = AtomicI32::new(-1);
+static RECEIVED: AtomicI32 = AtomicI32::new(0);
+static GRACEFUL: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(signal: libc::c_int) {
+    let byte = signal as u8;
+    // SAFETY: write(2) is async-signal-safe; the buffer is one live byte.
+    unsafe {
+        libc::write(
+            WRITE_FD.load(Ordering::Relaxed),
+            (&byte as *const u8).cast(),
+            1,
+        );
+    }
+}
+
+/// Installs the handlers for SIGINT and SIGTERM (once per process).
+pub fn install() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        let mut fds = [0 as libc::c_int; 2];
+        // SAFETY: `fds` has room for the two descriptors pipe2 writes.
+        if unsafe { libc::pipe2(fds.as_mut_ptr(), libc::O_CLOEXEC) } != 0 {
+            return; // no pipe: keep the default behaviour (terminate at once)
+        }
+        WRITE_FD.store(fds[1], Ordering::SeqCst);
+        let read_fd = fds[0];
+        std::thread::spawn(move || loop {
+            let mut byte = 0u8;
+            // SAFETY: reads one byte into a live buffer from our own pipe.
+            let n = unsafe { libc::read(read_fd, (&mut byte as *mut u8).cast(), 1) };
+            if n != 1 {
+                continue;
+            }
+            let signal = i32::from(byte);
+            let first = RECEIVED
+                .compare_exchange(0, signal, Ordering::SeqCst, Ordering::SeqCst)
+                .is_ok();
+            if !(first && GRACEFUL.load(Ordering::SeqCst)) {
+                errln!("interrupted: stopped at once; no output file was written or changed");
+                crate::atomic::abort(128 + signal);
+            }
+            errln!(
+                "interrupted: finishing the cases in flight (press Ctrl-C again to stop at once)"
+            );
+        });
+        for signal in [libc::SIGINT, libc::SIGTERM] {
+            // SAFETY: a zeroed sigaction with a valid handler and flags is valid.
+            unsafe {
+                let mut action: libc::sigaction = std::mem::zeroed();
+                action.sa_sigaction = on_signal as *const () as libc::sighandler_t;
+                action.sa_flags = libc::SA_RESTART;
+                libc::sigemptyset(&mut action.sa_mask);
+                libc::sigaction(signal, &action, std::ptr::null_mut());
+            }
+        }
+    });
+}
+
+/// The first signal received, if any (`libc::SIGINT` or `libc::SIGTERM`).
+pub fn received() -> Option<i32> {
+    match RECEIVED.load(Ordering::SeqCst) {
+        0 => None,
+        s => Some(s),
+    }
+}
+
+/// While alive, the first signal only asks the runner to stop between cases.
+pub struct Graceful(());
+
+impl Graceful {
+    /// Enters graceful mode.
+    pub fn enter() -> Graceful {
+        install();
+        GRACEFUL.store(true, Ordering::SeqCst);
+        Graceful(())
+    }
+}
+
+impl Drop for Graceful {
+    fn drop(&mut self) {
+        GRACEFUL.store(false, Ordering::SeqCst);
+    }
+}
