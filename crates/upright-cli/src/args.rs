@@ -105,6 +105,9 @@ pub struct PopulationArgs {
     /// Also write the summary (share who lose balance per group, quantiles) as CSV. Example: --summary summary.csv
     #[arg(long, value_name = "FILE.csv")]
     pub summary: Option<PathBuf>,
+    /// Run more than 1,000,000 passengers.
+    #[arg(long)]
+    pub yes: bool,
     #[command(flatten)]
     pub run: RunArgs,
 }
@@ -133,6 +136,9 @@ pub struct EnvelopeArgs {
     /// Largest peak acceleration searched, in m/s². Example: --max-peak 8
     #[arg(long, default_value_t = 6.0, value_name = "M/S²")]
     pub max_peak: f64,
+    /// Search more than 1,000,000 curve points × passengers.
+    #[arg(long)]
+    pub yes: bool,
     #[command(flatten)]
     pub run: RunArgs,
 }

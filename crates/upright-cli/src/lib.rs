@@ -7,6 +7,8 @@ pub mod args;
 pub mod atomic;
 pub mod commands;
 pub mod error;
+pub mod limits;
+pub mod numbers;
 pub mod plot;
 pub mod plot_sweep;
 pub mod signals;

@@ -2,6 +2,7 @@
 //! Undefined cells (the stiffness where θ ≈ 0) are left empty, never "NaN".
 
 use crate::atomic::write_atomic_with;
+use crate::numbers::write_num;
 use anyhow::Result;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -12,17 +13,17 @@ pub fn write_trajectory_csv(path: &Path, trajectory: &Trajectory) -> Result<()> 
     write_atomic_with(path, |f| {
         let mut w = BufWriter::new(f);
         writeln!(w, "{}", TRAJECTORY_COLUMNS.join(","))?;
+        let mut line = String::new();
         for i in 0..trajectory.len() {
-            let row = trajectory.row(i);
-            for (j, v) in row.iter().enumerate() {
+            line.clear();
+            for (j, v) in trajectory.row(i).iter().enumerate() {
                 if j > 0 {
-                    w.write_all(b",")?;
+                    line.push(',');
                 }
-                if v.is_finite() {
-                    write!(w, "{v}")?;
-                }
+                write_num(&mut line, *v)?;
             }
-            w.write_all(b"\n")?;
+            line.push('\n');
+            w.write_all(line.as_bytes())?;
         }
         w.flush()?;
         Ok(())

@@ -8,6 +8,7 @@
 //! - `sweeps`: `sweep`, `population`, `envelope`: output shapes, exit statuses.
 //! - `outputs`: output files are safe: symlinks, modes, checked before the run,
 //!   all replaced together or none.
+//! - `limits`: size guards (`--yes`), the `--threads` cap.
 //! - `interrupts`: Ctrl-C and SIGTERM: exit statuses, truncated outputs, no temp files.
 //! - `streams`: a closed or full stdout, a full stderr.
 
@@ -15,6 +16,7 @@ mod bad_input;
 mod errors;
 mod files;
 mod interrupts;
+mod limits;
 mod outputs;
 mod reproduce;
 mod simulate;

@@ -1,5 +1,6 @@
 //! Output files: written through exclusive temporary files, symlinks followed and
-//! kept, every path checked before the first case, all replaced together or none.
+//! kept, every path checked before the first case, all replaced together or none;
+//! numbers in shortest round-trip form.
 
 use crate::{stderr_of, upright, upright_process};
 use std::fs;
@@ -175,4 +176,28 @@ fn a_run_that_fails_late_replaces_nothing() {
         ["t.csv"],
         "no figure directory, no temporary file"
     );
+}
+
+/// A state that decays to 1e-300 is written as `9.99…e-301`, not as 300 digits.
+#[test]
+fn tiny_values_are_written_in_exponent_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let traj = dir.path().join("t.csv");
+    stderr_of(
+        upright()
+            .args(["simulate", "--set", "initial.theta_rad=1e-300"])
+            .args([
+                "--set",
+                "profile.peak_mps2=-0.0001",
+                "--set",
+                "duration_s=2",
+            ])
+            .arg("--trajectory")
+            .arg(&traj),
+        0,
+    );
+    let csv = fs::read_to_string(&traj).unwrap();
+    let longest = csv.split([',', '\n']).map(str::len).max().unwrap();
+    assert!(longest <= 24, "a field of {longest} characters");
+    assert!(csv.contains("e-30"), "{}", &csv[..400]);
 }

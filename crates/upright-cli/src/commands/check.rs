@@ -27,8 +27,8 @@ pub fn run(args: &CheckArgs) -> CliResult {
             .map(|c| c.name())
             .collect::<Vec<_>>()
             .join(", "),
-        s.duration_s,
-        s.time_step_s
+        crate::numbers::num(s.duration_s),
+        crate::numbers::num(s.time_step_s)
     )?;
     Ok(())
 }

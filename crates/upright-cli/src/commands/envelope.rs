@@ -58,9 +58,19 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
             args.jerk
         ))
     })?;
-    let jerks: Vec<f64> = (0..count)
-        .map(|i| grid_value(start, end, count, i))
-        .collect();
+    // Count before allocating: COUNT jerks × 4 curves × the passengers.
+    let passengers = if args.population.is_some() { args.n } else { 1 };
+    crate::limits::check_count(
+        u128::from(count) * 4 * u128::from(passengers),
+        args.yes,
+        &format!(
+            "--jerk {} (4 curves per jerk) × {passengers} passenger(s): the envelope has",
+            args.jerk
+        ),
+        "use fewer jerks or a smaller --n",
+    )?;
+    let mut jerks = crate::limits::vec_for(count, &format!("--jerk {}", args.jerk))?;
+    jerks.extend((0..count).map(|i| grid_value(start, end, count, i)));
     let pool = pool(args.run.threads)?;
     let loaded = load_base(args.scenario.as_deref(), &args.run)?;
     let mut table = loaded.table.clone();
@@ -81,13 +91,28 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
         Some(share) => {
             if !(share > 0.0 && share <= 1.0) {
                 return Err(CliError::Input(format!(
-                    "--population {share}: not a share\n  fix: give the share that must keep balance, 0 < SHARE ≤ 1, e.g. --population 0.95"
+                    "--population {}: not a share\n  fix: give the share that must keep balance, 0 < SHARE ≤ 1, e.g. --population 0.95",
+                    crate::numbers::shown(share)
                 )));
             }
             if args.n == 0 {
                 return Err(CliError::Input(
                     "--n 0: an empty sample\n  fix: give --n 1 or more".into(),
                 ));
+            }
+            // A sample of n resolves shares of 1/n: below that, "share" would mean
+            // one passenger, and a single robust passenger makes the cap look safe.
+            if share * (args.n as f64) < 1.0 - 1e-9 {
+                return Err(CliError::Input(format!(
+                    "--population {} with --n {}: a sample of {} passengers cannot resolve a share below 1/{} = {}\n  fix: give --population {} or more, or a larger --n (at least {})",
+                    num(share),
+                    args.n,
+                    args.n,
+                    args.n,
+                    num(1.0 / args.n as f64),
+                    num(1.0 / args.n as f64),
+                    num((1.0 / share).ceil())
+                )));
             }
             let population = load_population(&loaded, &args.group)?;
             let groups = population.group_names().join(", ");
@@ -114,12 +139,17 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
     for p in &points {
         let what = format!(
             "jerk {} m/s³, {}, facing {}",
-            p.jerk_mps3,
+            num(p.jerk_mps3),
             p.motion.name(),
             p.facing.name()
         );
         if let Some(e) = &p.error {
             errln!("warning: {what}: a case could not be simulated, the point is incomplete: {e}");
+        } else if p.unsafe_peak_mps2.is_none() {
+            errln!(
+                "warning: {what}: balanced up to the searched cap of {} m/s²; the limit lies above it (raise --max-peak to find it)",
+                num(spec.max_peak_mps2)
+            );
         } else if p.unsafe_peak_mps2 == Some(0.0) {
             errln!(
                 "warning: {what}: balance is lost even without a pulse (check the initial state)"

@@ -80,6 +80,12 @@ pub fn run(args: &PopulationArgs) -> CliResult {
             "--n 0: no passengers to draw\n  fix: give --n 1 or more, e.g. --n 10000".into(),
         ));
     }
+    crate::limits::check_count(
+        args.n.into(),
+        args.yes,
+        &format!("--n {}: the population has", args.n),
+        "give a smaller --n",
+    )?;
     let pool = pool(args.run.threads)?;
     let loaded = load_base(args.scenario.as_deref(), &args.run)?;
     let population = load_population(&loaded, &args.group)?;

@@ -23,12 +23,12 @@ use std::time::Instant;
 use toml::Value;
 use upright::sweep::{
     read_peer_cases, run_case, run_chunked_in, Axis, CaseError, CaseResult, Sweep, CHUNK_CASES,
-    LARGE_SWEEP_CASES,
 };
 use upright::Workspace;
 
 /// The rayon pool for `--threads` (all cores by default).
 pub(crate) fn pool(threads: Option<u16>) -> CliResult<rayon::ThreadPool> {
+    crate::limits::check_threads(threads)?;
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.map_or(0, usize::from))
         .build()
@@ -172,14 +172,7 @@ pub(crate) fn exit_if_interrupted(s: &Streamed, n: u64, output: Option<&Path>) -
     Ok(())
 }
 
-/// Formats a number for CSV: the shortest text that reads back to the same bits.
-pub(crate) fn num(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        String::new()
-    }
-}
+pub(crate) use crate::numbers::num;
 
 /// A `--vary` value as CSV text.
 fn value_text(v: &Value) -> String {
@@ -280,14 +273,9 @@ impl Tally {
     }
 }
 
-/// Refuses more than [`LARGE_SWEEP_CASES`] cases unless `--yes` was given.
+/// Refuses more than 10⁶ cases unless `--yes` was given (crate::limits).
 fn check_case_count(n: u128, yes: bool) -> CliResult {
-    if n > LARGE_SWEEP_CASES as u128 && !yes {
-        return Err(CliError::Input(format!(
-            "the --vary grid has {n} cases, more than {LARGE_SWEEP_CASES}\n  fix: add --yes to run them all, or use fewer values"
-        )));
-    }
-    Ok(())
+    crate::limits::check_count(n, yes, "the --vary grid has", "use fewer values")
 }
 
 /// Parses the `--vary` flags.
