@@ -8,6 +8,7 @@
 //! - `sweeps`: `sweep`, `population`, `envelope`: output shapes, exit statuses.
 //! - `outputs`: output files are safe: symlinks, modes, checked before the run,
 //!   all replaced together or none.
+//! - `misleading`: runs that used to succeed with a misleading answer.
 //! - `limits`: size guards (`--yes`), the `--threads` cap.
 //! - `interrupts`: Ctrl-C and SIGTERM: exit statuses, truncated outputs, no temp files.
 //! - `streams`: a closed or full stdout, a full stderr.
@@ -17,6 +18,7 @@ mod errors;
 mod files;
 mod interrupts;
 mod limits;
+mod misleading;
 mod outputs;
 mod reproduce;
 mod simulate;

@@ -684,7 +684,8 @@ impl Person {
     /// The scenario of this passenger: `base` (profile, criteria, run length,
     /// initial state, controller onset) with the passenger, ankle and controller
     /// replaced. The passive ankle takes the default ratios of M·g·L; CoM at
-    /// 0.575·stature; the time step is the base's, shortened to the delay if longer.
+    /// 0.575·stature; the time step is the base's, shortened to the delay if longer
+    /// (a delay of 0 keeps the base's step: no delay line to resolve).
     pub fn scenario(&self, base: &Scenario) -> Scenario {
         let mut passenger = Passenger::from_stature(self.stature_m, self.mass_kg);
         passenger.facing = self.facing;
@@ -712,7 +713,11 @@ impl Person {
                 onset_s,
                 lean_weight,
             }),
-            time_step_s: base.time_step_s.min(self.delay_s),
+            time_step_s: if self.delay_s > 0.0 {
+                base.time_step_s.min(self.delay_s)
+            } else {
+                base.time_step_s
+            },
             criteria: base.criteria.clone(),
             profile: base.profile.clone(),
             duration_s: base.duration_s,

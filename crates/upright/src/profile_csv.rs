@@ -25,6 +25,45 @@ pub const ACCEL_COLUMNS: [(&str, f64); 3] = [
 pub const LOOKS_LIKE_G_MPS2: f64 = 0.5;
 /// A gap larger than this many median steps draws a warning.
 pub const GAP_WARNING_FACTOR: f64 = 10.0;
+/// Longest piece of the file quoted in a message, in characters.
+pub const ECHO_CHARS: usize = 60;
+
+/// `text` for a message: whole when short, else its first [`ECHO_CHARS`]
+/// characters and its size (a 100 MB field is not echoed whole).
+pub fn echo(text: &str) -> String {
+    match text.char_indices().nth(ECHO_CHARS) {
+        None => text.to_string(),
+        Some((end, _)) => format!("{}… ({} bytes in all)", &text[..end], text.len()),
+    }
+}
+
+/// `text` with every lone CR (old Mac line ends) made a LF, so that lines are
+/// counted, and comments blanked, line by line. Same length: byte offsets hold.
+fn lone_cr_to_lf(text: &str) -> std::borrow::Cow<'_, str> {
+    let bytes = text.as_bytes();
+    let lone = |i: usize| bytes[i] == b'\r' && bytes.get(i + 1) != Some(&b'\n');
+    if !(0..bytes.len()).any(lone) {
+        return text.into();
+    }
+    let fixed: Vec<u8> = (0..bytes.len())
+        .map(|i| if lone(i) { b'\n' } else { bytes[i] })
+        .collect();
+    String::from_utf8(fixed)
+        .expect("CR and LF are single bytes: still UTF-8")
+        .into()
+}
+
+/// Whether `bytes` look like UTF-16: a UTF-16 byte-order mark, or ASCII text with
+/// a zero byte beside each character at the start.
+fn looks_utf16(bytes: &[u8]) -> bool {
+    if bytes.starts_with(&[0xff, 0xfe]) || bytes.starts_with(&[0xfe, 0xff]) {
+        return true;
+    }
+    let head = &bytes[..bytes.len().min(16) & !1];
+    head.len() >= 4
+        && (head.chunks(2).all(|c| c[1] == 0 && c[0] != 0)
+            || head.chunks(2).all(|c| c[0] == 0 && c[1] != 0))
+}
 
 /// A CSV that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -68,6 +107,13 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
         message,
         fix: fix.to_string(),
     };
+    if looks_utf16(bytes) {
+        return Err(err(
+            None,
+            "is UTF-16 text, not UTF-8".into(),
+            "save the log as UTF-8 CSV (in Excel: \"CSV UTF-8\"; or iconv -f UTF-16 -t UTF-8)",
+        ));
+    }
     let text = std::str::from_utf8(bytes).map_err(|_| {
         err(
             None,
@@ -76,6 +122,7 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
         )
     })?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let text = lone_cr_to_lf(text);
     // `#` comment lines are blanked here rather than by the csv reader, whose line
     // count skips them: every line keeps its number for the messages.
     let text: String = text
@@ -140,7 +187,7 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
             Some(header_line),
             format!(
                 "the first line `{}` looks like data, not a header",
-                headers.iter().collect::<Vec<_>>().join(",")
+                echo(&headers.iter().collect::<Vec<_>>().join(","))
             ),
             "add a header line `time_s,accel_mps2` (or accel_g, accel_kmh_per_s for other units)",
         ));
@@ -150,7 +197,10 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
             let sep = if sep == ';' { "`;`" } else { "tabs" };
             return Err(err(
                 Some(header_line),
-                format!("the header `{only}` is one column: the file looks separated by {sep}, not commas"),
+                format!(
+                    "the header `{}` is one column: the file looks separated by {sep}, not commas",
+                    echo(only)
+                ),
                 "export the log with commas between columns and a dot as the decimal separator",
             ));
         }
@@ -158,14 +208,17 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
     let (ti, _tname, tf) = find(&TIME_COLUMNS).ok_or_else(|| {
         err(
             Some(header_line),
-            format!("no time column among {:?}", names),
+            format!("no time column among {}", echo(&format!("{names:?}"))),
             &format!("name the time column one of: {}", accepted(&TIME_COLUMNS)),
         )
     })?;
     let (ai, aname, af) = find(&ACCEL_COLUMNS).ok_or_else(|| {
         err(
             Some(header_line),
-            format!("no acceleration column among {:?}", names),
+            format!(
+                "no acceleration column among {}",
+                echo(&format!("{names:?}"))
+            ),
             &format!(
                 "name the acceleration column one of: {} (the unit is part of the name)",
                 accepted(&ACCEL_COLUMNS)
@@ -187,43 +240,44 @@ pub fn parse_csv_profile(bytes: &[u8], name: &str) -> Result<CsvProfile, CsvErro
         if record.iter().all(|f| f.is_empty()) {
             continue;
         }
-        let field = |i: usize, col: &str, factor: f64| -> Result<f64, CsvError> {
-            let raw = record.get(i).ok_or_else(|| {
-                err(
+        let field =
+            |i: usize, col: &str, factor: f64| -> Result<f64, CsvError> {
+                let raw = record.get(i).ok_or_else(|| {
+                    err(
+                        Some(line),
+                        format!(
+                            "has {} field(s), the header has {}",
+                            record.len(),
+                            headers.len()
+                        ),
+                        &format!("give a value for `{col}` on every row"),
+                    )
+                })?;
+                let v: f64 = raw.parse().map_err(|_| {
+                    err(
+                        Some(line),
+                        format!("`{col}` = `{}` is not a number", echo(raw)),
+                        "use plain decimal numbers with a dot, e.g. -1.25",
+                    )
+                })?;
+                if !v.is_finite() {
+                    return Err(err(
+                        Some(line),
+                        format!("`{col}` = {} is not finite", echo(raw)),
+                        "remove or fill the missing sample",
+                    ));
+                }
+                // A finite value can overflow in the unit conversion (1e308 g).
+                let scaled = v * factor;
+                if !scaled.is_finite() {
+                    return Err(err(
                     Some(line),
-                    format!(
-                        "has {} field(s), the header has {}",
-                        record.len(),
-                        headers.len()
-                    ),
-                    &format!("give a value for `{col}` on every row"),
-                )
-            })?;
-            let v: f64 = raw.parse().map_err(|_| {
-                err(
-                    Some(line),
-                    format!("`{col}` = `{raw}` is not a number"),
-                    "use plain decimal numbers with a dot, e.g. -1.25",
-                )
-            })?;
-            if !v.is_finite() {
-                return Err(err(
-                    Some(line),
-                    format!("`{col}` = {raw} is not finite"),
-                    "remove or fill the missing sample",
-                ));
-            }
-            // A finite value can overflow in the unit conversion (1e308 g).
-            let scaled = v * factor;
-            if !scaled.is_finite() {
-                return Err(err(
-                    Some(line),
-                    format!("`{col}` = {raw} is too large to convert to SI units"),
+                    format!("`{col}` = {} is too large to convert to SI units", echo(raw)),
                     "check the column's unit and the value; vehicle accelerations are a few m/s²",
                 ));
-            }
-            Ok(scaled)
-        };
+                }
+                Ok(scaled)
+            };
         let t = field(ti, &names[ti], tf)?;
         let a = field(ai, &names[ai], af)?;
         if let Some(&prev) = time_s.last() {

@@ -5,10 +5,12 @@
 //! - `accuracy`: convergence order and agreement with a much finer reference.
 //! - `behaviour`: controllers, criteria, profiles and outputs do what their docs say.
 //! - `validation`: bad input is refused with the field, the value and the fix.
+//! - `faults`: inputs that used to give silently wrong or misleading results.
 
 mod accuracy;
 mod behaviour;
 mod common;
+mod faults;
 mod physics;
 mod properties;
 mod sweep;

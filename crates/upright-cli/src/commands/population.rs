@@ -46,16 +46,24 @@ pub fn summary_text(lines: &[GroupSummary]) -> String {
         "{:<14} {:>9} {:>9} {:>22} {:>26}\n",
         "group", "n", "lost", "share lost (95% CI)", "foot-off q05/q50/q95 [s]"
     );
+    // A group whose every case was invalid has no share: "-", never "NaN%".
+    let pct = |x: f64| {
+        if x.is_finite() {
+            format!("{:.1}", 100.0 * x)
+        } else {
+            "-".to_string()
+        }
+    };
     for l in lines {
         let q = |i: usize| l.foot_off_quantiles_s[i].map_or("-".to_string(), |t| format!("{t:.3}"));
         out.push_str(&format!(
-            "{:<14} {:>9} {:>9} {:>6.1}% ({:>5.1}–{:>5.1}%) {:>26}\n",
+            "{:<14} {:>9} {:>9} {:>6}% ({:>5}–{:>5}%) {:>26}\n",
             l.group,
             l.n,
             l.lost,
-            100.0 * l.share_lost,
-            100.0 * l.ci_95.0,
-            100.0 * l.ci_95.1,
+            pct(l.share_lost),
+            pct(l.ci_95.0),
+            pct(l.ci_95.1),
             format!("{}/{}/{}", q(0), q(2), q(4)),
         ));
     }

@@ -2,6 +2,7 @@
 
 use crate::args::SimulateArgs;
 use crate::error::{CliError, CliResult};
+use crate::numbers::num;
 use crate::plot::{write_figures, FigureInput};
 use crate::summary::{human, Summary};
 use crate::trajectory_csv::write_trajectory_csv;
@@ -25,6 +26,18 @@ pub fn load(
 ) -> CliResult<LoadedScenario> {
     let mut overrides = parse_overrides(set)?;
     if let Some(csv) = profile_csv {
+        // The log replaces the whole [profile]: a `--set profile.…` would be lost.
+        if let Some((o, text)) = overrides
+            .iter()
+            .zip(set)
+            .find(|(o, _)| o.key == "profile" || o.key.starts_with("profile."))
+        {
+            return Err(CliError::Input(format!(
+                "--set {text}: has no effect with --profile-csv {}, which replaces the whole profile with the log\n  fix: drop the --set {}, or drop --profile-csv",
+                csv.display(),
+                o.key
+            )));
+        }
         let abs = std::path::absolute(csv).unwrap_or_else(|_| csv.to_path_buf());
         let mut t = toml::Table::new();
         t.insert("kind".into(), "samples".into());
@@ -41,7 +54,26 @@ pub fn load(
         // (instead of having the default's keys laid over it).
         None => load_str("preset = \"default\"\n", None, &overrides)?,
     };
+    check_log_overlaps_the_run(&loaded)?;
     Ok(loaded)
+}
+
+/// Refuses a sampled profile that starts after the run ends: the run would see no
+/// acceleration at all (an epoch-millisecond log with a short `duration_s` did,
+/// silently, and kept balance).
+fn check_log_overlaps_the_run(loaded: &LoadedScenario) -> CliResult {
+    let s = &loaded.scenario;
+    if let upright::Profile::Samples(p) = &s.profile {
+        let first = p.time_s[0];
+        if first >= s.duration_s {
+            return Err(CliError::Input(format!(
+                "profile: the samples start at t = {} s, at or after the end of the run (duration_s = {} s): the run would see no acceleration at all\n  fix: count the times from the start of the run (for timestamps such as epoch milliseconds, subtract the first one), or raise duration_s",
+                num(first),
+                num(s.duration_s)
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Runs the command.
