@@ -1,20 +1,37 @@
 //! The `upright` command's glue: argument types, scenario loading, output writing
 //! and figures. No physics here; it all lives in the `upright` library crate.
 
+#[macro_use]
+pub mod out;
 pub mod args;
 pub mod atomic;
 pub mod commands;
 pub mod error;
+pub mod limits;
+pub mod numbers;
 pub mod plot;
 pub mod plot_sweep;
+pub mod signals;
 pub mod summary;
 pub mod trajectory_csv;
 
 use args::{Cli, Command};
-use error::CliResult;
+use error::{CliError, CliResult};
 
-/// Runs a parsed command line.
+/// Runs a parsed command line. Its output files are renamed into place together
+/// when it succeeds, and none of them when it fails (crate::atomic).
 pub fn run(cli: &Cli) -> CliResult {
+    signals::install();
+    match dispatch(cli) {
+        Ok(()) => atomic::commit().map_err(CliError::Other),
+        Err(e) => {
+            atomic::rollback();
+            Err(e)
+        }
+    }
+}
+
+fn dispatch(cli: &Cli) -> CliResult {
     match &cli.command {
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),

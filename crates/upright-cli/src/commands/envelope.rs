@@ -57,9 +57,19 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
             args.jerk
         ))
     })?;
-    let jerks: Vec<f64> = (0..count)
-        .map(|i| grid_value(start, end, count, i))
-        .collect();
+    // Count before allocating: COUNT jerks × 4 curves × the passengers.
+    let passengers = if args.population.is_some() { args.n } else { 1 };
+    crate::limits::check_count(
+        u128::from(count) * 4 * u128::from(passengers),
+        args.yes,
+        &format!(
+            "--jerk {} (4 curves per jerk) × {passengers} passenger(s): the envelope has",
+            args.jerk
+        ),
+        "use fewer jerks or a smaller --n",
+    )?;
+    let mut jerks = crate::limits::vec_for(count, &format!("--jerk {}", args.jerk))?;
+    jerks.extend((0..count).map(|i| grid_value(start, end, count, i)));
     let pool = pool(args.run.threads)?;
     let loaded = load_base(args.scenario.as_deref(), &args.run)?;
     let spec = EnvelopeSpec::of(&loaded, jerks, args.max_peak);
@@ -72,13 +82,28 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
         Some(share) => {
             if !(share > 0.0 && share <= 1.0) {
                 return Err(CliError::Input(format!(
-                    "--population {share}: not a share\n  fix: give the share that must keep balance, 0 < SHARE ≤ 1, e.g. --population 0.95"
+                    "--population {}: not a share\n  fix: give the share that must keep balance, 0 < SHARE ≤ 1, e.g. --population 0.95",
+                    crate::numbers::shown(share)
                 )));
             }
             if args.n == 0 {
                 return Err(CliError::Input(
                     "--n 0: an empty sample\n  fix: give --n 1 or more".into(),
                 ));
+            }
+            // A sample of n resolves shares of 1/n: below that, "share" would mean
+            // one passenger, and a single robust passenger makes the cap look safe.
+            if share * (args.n as f64) < 1.0 - 1e-9 {
+                return Err(CliError::Input(format!(
+                    "--population {} with --n {}: a sample of {} passengers cannot resolve a share below 1/{} = {}\n  fix: give --population {} or more, or a larger --n (at least {})",
+                    num(share),
+                    args.n,
+                    args.n,
+                    args.n,
+                    num(1.0 / args.n as f64),
+                    num(1.0 / args.n as f64),
+                    num((1.0 / share).ceil())
+                )));
             }
             let population = load_population(&loaded, &args.group)?;
             let groups = population.group_names().join(", ");
@@ -96,7 +121,7 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
     let started = Instant::now();
     let points = pool.install(|| envelope(&spec, &subjects));
     let sims: u64 = points.iter().map(|p| p.simulations).sum();
-    eprintln!(
+    errln!(
         "envelope: {} points, {sims} simulations in {:.2} s on {} threads",
         points.len(),
         started.elapsed().as_secs_f64(),
@@ -105,16 +130,19 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
     for p in &points {
         let what = format!(
             "jerk {} m/s³, {}, facing {}",
-            p.jerk_mps3,
+            num(p.jerk_mps3),
             p.motion.name(),
             p.facing.name()
         );
         if let Some(e) = &p.error {
-            eprintln!(
-                "warning: {what}: a case could not be simulated, the point is incomplete: {e}"
+            errln!("warning: {what}: a case could not be simulated, the point is incomplete: {e}");
+        } else if p.unsafe_peak_mps2.is_none() {
+            errln!(
+                "warning: {what}: balanced up to the searched cap of {} m/s²; the limit lies above it (raise --max-peak to find it)",
+                num(spec.max_peak_mps2)
             );
         } else if p.unsafe_peak_mps2 == Some(0.0) {
-            eprintln!(
+            errln!(
                 "warning: {what}: balance is lost even without a pulse (check the initial state)"
             );
         }
@@ -123,13 +151,13 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
     match &args.run.output {
         Some(path) => write_atomic(path, csv.as_bytes())
             .with_context(|| format!("writing {}", path.display()))?,
-        None => print!("{csv}"),
+        None => out!("{csv}")?,
     }
     if let Some(dir) = &args.run.plot {
         let subtitle = format!("largest peak that keeps {who} balanced (bisection to 0.01 m/s²)");
         let written = plot_sweep::write_envelope(dir, &loaded.name, &subtitle, &points)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
-        eprintln!("wrote {} figures to {}", written.len(), dir.display());
+        errln!("wrote {} figures to {}", written.len(), dir.display());
     }
     Ok(())
 }

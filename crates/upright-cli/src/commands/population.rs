@@ -46,16 +46,24 @@ pub fn summary_text(lines: &[GroupSummary]) -> String {
         "{:<14} {:>9} {:>9} {:>22} {:>26}\n",
         "group", "n", "lost", "share lost (95% CI)", "foot-off q05/q50/q95 [s]"
     );
+    // A group whose every case was invalid has no share: "-", never "NaN%".
+    let pct = |x: f64| {
+        if x.is_finite() {
+            format!("{:.1}", 100.0 * x)
+        } else {
+            "-".to_string()
+        }
+    };
     for l in lines {
         let q = |i: usize| l.foot_off_quantiles_s[i].map_or("-".to_string(), |t| format!("{t:.3}"));
         out.push_str(&format!(
-            "{:<14} {:>9} {:>9} {:>6.1}% ({:>5.1}–{:>5.1}%) {:>26}\n",
+            "{:<14} {:>9} {:>9} {:>6}% ({:>5}–{:>5}%) {:>26}\n",
             l.group,
             l.n,
             l.lost,
-            100.0 * l.share_lost,
-            100.0 * l.ci_95.0,
-            100.0 * l.ci_95.1,
+            pct(l.share_lost),
+            pct(l.ci_95.0),
+            pct(l.ci_95.1),
             format!("{}/{}/{}", q(0), q(2), q(4)),
         ));
     }
@@ -80,9 +88,18 @@ pub fn run(args: &PopulationArgs) -> CliResult {
             "--n 0: no passengers to draw\n  fix: give --n 1 or more, e.g. --n 10000".into(),
         ));
     }
+    crate::limits::check_count(
+        args.n.into(),
+        args.yes,
+        &format!("--n {}: the population has", args.n),
+        "give a smaller --n",
+    )?;
     let pool = pool(args.run.threads)?;
     let loaded = load_base(args.scenario.as_deref(), &args.run)?;
     let population = load_population(&loaded, &args.group)?;
+    if let Some(path) = &args.summary {
+        crate::atomic::check_file("--summary", path)?;
+    }
     let base = &loaded.scenario;
     let names = population.group_names();
     let header = format!(
@@ -131,15 +148,15 @@ pub fn run(args: &PopulationArgs) -> CliResult {
     let lines = summary.lines();
     let text = summary_text(&lines);
     if args.run.output.is_some() {
-        print!("{text}");
+        out!("{text}")?;
     } else {
-        eprint!("{text}");
+        err!("{text}");
     }
     if let Some(path) = &args.summary {
         write_atomic(path, summary_csv(&lines).as_bytes())
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    exit_if_interrupted(&streamed, args.n, args.run.output.as_deref());
+    exit_if_interrupted(&streamed, args.n, args.run.output.as_deref())?;
     if let Some(dir) = &args.run.plot {
         let subtitle = format!(
             "{} passengers, seed {}: foot-off time 5/25/50/75/95 % (box) and share lost with its 95 % interval",
@@ -147,7 +164,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
         );
         let written = crate::plot_sweep::write_population(dir, &loaded.name, &subtitle, &lines)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
-        eprintln!("wrote {} figures to {}", written.len(), dir.display());
+        errln!("wrote {} figures to {}", written.len(), dir.display());
     }
     Ok(())
 }

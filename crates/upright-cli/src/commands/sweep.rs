@@ -14,29 +14,21 @@ use crate::atomic::write_atomic_with;
 use crate::commands::simulate::{load, parse_overrides};
 use crate::error::{CliError, CliResult};
 use crate::plot_sweep;
+use crate::signals;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 use toml::Value;
 use upright::sweep::{
     read_peer_cases, run_case, run_chunked_in, Axis, CaseError, CaseResult, Sweep, CHUNK_CASES,
-    LARGE_SWEEP_CASES,
 };
 use upright::Workspace;
 
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// Installs the Ctrl-C handler (once per process): it only raises a flag that the
-/// runner checks after each chunk.
-fn catch_ctrl_c() {
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
-}
-
 /// The rayon pool for `--threads` (all cores by default).
 pub(crate) fn pool(threads: Option<u16>) -> CliResult<rayon::ThreadPool> {
+    crate::limits::check_threads(threads)?;
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.map_or(0, usize::from))
         .build()
@@ -62,8 +54,8 @@ pub(crate) fn progress(n: u64, what: &str) -> ProgressBar {
 pub(crate) struct Streamed {
     /// Cases written.
     pub done: u64,
-    /// Stopped early by Ctrl-C.
-    pub interrupted: bool,
+    /// Stopped early by this signal (Ctrl-C or SIGTERM).
+    pub interrupted: Option<i32>,
     /// Wall time of the run \[s\].
     pub seconds: f64,
 }
@@ -71,6 +63,10 @@ pub(crate) struct Streamed {
 /// Evaluates cases `0..n` on `pool` and streams `header` and one CSV line per
 /// case (in case order) to `output` or stdout. `eval` returns the line (with its
 /// newline) and a value handed to `on_row`, in order, for summaries and figures.
+///
+/// Ctrl-C and SIGTERM are checked before every case (crate::signals): the cases in
+/// flight finish, no new one starts, and the output holds every row before the
+/// first case that did not run.
 pub(crate) fn stream_rows<T: Send>(
     pool: &rayon::ThreadPool,
     n: u64,
@@ -80,32 +76,45 @@ pub(crate) fn stream_rows<T: Send>(
     eval: impl Fn(&mut Workspace, u64) -> (String, T) + Sync + Send,
     mut on_row: impl FnMut(u64, T),
 ) -> CliResult<Streamed> {
-    catch_ctrl_c();
+    let _graceful = signals::Graceful::enter();
     let bar = progress(n, what);
     let started = Instant::now();
-    let mut interrupted = false;
+    let mut interrupted = None;
+    let eval_or_stop = |ws: &mut Workspace, i: u64| {
+        if signals::received().is_some() {
+            None
+        } else {
+            Some(eval(ws, i))
+        }
+    };
     let mut write_all = |w: &mut dyn Write| -> anyhow::Result<u64> {
         w.write_all(header.as_bytes())?;
         let mut io_error = None;
-        let done = {
-            run_chunked_in(Some(pool), n, CHUNK_CASES, &eval, |start, rows| {
-                let mut buf = String::with_capacity(rows.len() * 96);
-                for (k, (line, value)) in rows.into_iter().enumerate() {
-                    buf.push_str(&line);
-                    on_row(start + k as u64, value);
-                }
-                if let Err(e) = w.write_all(buf.as_bytes()) {
-                    io_error = Some(e);
-                    return false;
-                }
-                bar.set_position((start + CHUNK_CASES).min(n));
-                if INTERRUPTED.load(Ordering::SeqCst) {
-                    interrupted = true;
-                    return false;
-                }
-                true
-            })
-        };
+        let mut done = 0;
+        run_chunked_in(Some(pool), n, CHUNK_CASES, eval_or_stop, |_start, rows| {
+            let mut buf = String::with_capacity(rows.len() * 96);
+            let mut stopped = false;
+            for (line, value) in rows.into_iter().map_while(|row| {
+                row.or_else(|| {
+                    stopped = true;
+                    None
+                })
+            }) {
+                buf.push_str(&line);
+                on_row(done, value);
+                done += 1;
+            }
+            if let Err(e) = w.write_all(buf.as_bytes()) {
+                io_error = Some(e);
+                return false;
+            }
+            bar.set_position(done);
+            if stopped || signals::received().is_some() {
+                interrupted = signals::received();
+                return false;
+            }
+            true
+        });
         if let Some(e) = io_error {
             return Err(e.into());
         }
@@ -128,14 +137,15 @@ pub(crate) fn stream_rows<T: Send>(
             let mut w = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
             match write_all(&mut w) {
                 Ok(d) => d,
-                // A closed pipe (`| head`) is the reader's choice, not a failure.
-                Err(e)
-                    if e.downcast_ref::<std::io::Error>()
-                        .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe) =>
-                {
-                    0
-                }
-                Err(e) => return Err(e.context("writing to stdout").into()),
+                // A closed pipe (`| head`) is the reader's choice, not a failure
+                // (crate::out); anything else (a full disk) is.
+                Err(e) => match e.downcast::<std::io::Error>() {
+                    Ok(io) => {
+                        crate::out::stdout_error(io)?;
+                        0
+                    }
+                    Err(e) => return Err(e.context("writing to stdout").into()),
+                },
             }
         }
     };
@@ -147,26 +157,22 @@ pub(crate) fn stream_rows<T: Send>(
     })
 }
 
-/// After Ctrl-C: say what was kept, and exit with status 130.
-pub(crate) fn exit_if_interrupted(s: &Streamed, n: u64, output: Option<&Path>) {
-    if s.interrupted {
+/// After Ctrl-C or SIGTERM: put the truncated outputs in place, say what was kept,
+/// and exit with status 128 + the signal (130 for Ctrl-C, 143 for SIGTERM).
+pub(crate) fn exit_if_interrupted(s: &Streamed, n: u64, output: Option<&Path>) -> CliResult {
+    if let Some(signal) = s.interrupted {
+        crate::atomic::commit()?;
         let place = output.map_or("stdout".to_string(), |p| p.display().to_string());
-        eprintln!(
+        errln!(
             "interrupted: {place} holds the first {} of {n} cases (whole rows, a valid CSV)",
             s.done
         );
-        std::process::exit(130);
+        std::process::exit(128 + signal);
     }
+    Ok(())
 }
 
-/// Formats a number for CSV: the shortest text that reads back to the same bits.
-pub(crate) fn num(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        String::new()
-    }
-}
+pub(crate) use crate::numbers::num;
 
 /// A `--vary` value as CSV text.
 fn value_text(v: &Value) -> String {
@@ -254,12 +260,12 @@ impl Tally {
 
     pub fn report(&self, what: &str, s: &Streamed, threads: usize) {
         let rate = s.done as f64 / s.seconds.max(1e-9);
-        eprintln!(
+        errln!(
             "{what}: {} cases ({} lost balance, {} balanced, {} invalid) in {:.3} s, {:.0} cases/s on {threads} threads",
             s.done, self.lost, self.balanced, self.invalid, s.seconds, rate
         );
         if let Some((case, e)) = &self.first_invalid {
-            eprintln!(
+            errln!(
                 "warning: case {case} (and {} more) could not be simulated: {e}",
                 self.invalid - 1
             );
@@ -267,14 +273,9 @@ impl Tally {
     }
 }
 
-/// Refuses more than [`LARGE_SWEEP_CASES`] cases unless `--yes` was given.
+/// Refuses more than 10⁶ cases unless `--yes` was given (crate::limits).
 fn check_case_count(n: u128, yes: bool) -> CliResult {
-    if n > LARGE_SWEEP_CASES as u128 && !yes {
-        return Err(CliError::Input(format!(
-            "the --vary grid has {n} cases, more than {LARGE_SWEEP_CASES}\n  fix: add --yes to run them all, or use fewer values"
-        )));
-    }
-    Ok(())
+    crate::limits::check_count(n, yes, "the --vary grid has", "use fewer values")
 }
 
 /// Parses the `--vary` flags.
@@ -292,9 +293,21 @@ pub(crate) fn load_base(
     parse_overrides(&run.set)?;
     let loaded = load(scenario, &run.set, None)?;
     for w in &loaded.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
+    check_outputs(run)?;
     Ok(loaded)
+}
+
+/// Checks `--output` and `--plot` before any case runs (crate::atomic).
+pub(crate) fn check_outputs(run: &RunArgs) -> CliResult {
+    if let Some(path) = &run.output {
+        crate::atomic::check_file("--output", path)?;
+    }
+    if let Some(dir) = &run.plot {
+        crate::atomic::check_dir("--plot", dir)?;
+    }
+    Ok(())
 }
 
 /// Runs the command.
@@ -357,14 +370,14 @@ pub fn run(args: &SweepArgs) -> CliResult {
         },
     )?;
     tally.report("sweep", &streamed, pool.current_num_threads());
-    exit_if_interrupted(&streamed, n, args.run.output.as_deref());
+    exit_if_interrupted(&streamed, n, args.run.output.as_deref())?;
     if let Some(dir) = &args.run.plot {
         let written = plot_sweep::write_heat_map(dir, &loaded.name, &sweep, &foot_off)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
         if written.is_empty() {
-            eprintln!("note: a heat map needs exactly two numeric --vary keys; no figure written");
+            errln!("note: a heat map needs exactly two numeric --vary keys; no figure written");
         } else {
-            eprintln!("wrote {} figures to {}", written.len(), dir.display());
+            errln!("wrote {} figures to {}", written.len(), dir.display());
         }
     }
     Ok(())
@@ -373,6 +386,7 @@ pub fn run(args: &SweepArgs) -> CliResult {
 /// `--cases FILE`: the Python peers' cases, in the peers' result format.
 fn run_peer_cases(args: &SweepArgs, cases: &Path, pool: &rayon::ThreadPool) -> CliResult {
     let mut scenarios = read_peer_cases(cases)?;
+    check_outputs(&args.run)?;
     if let Some(dt) = args.time_step {
         for s in &mut scenarios {
             s.time_step_s = dt.min(s.controller.delay_s());
@@ -404,7 +418,7 @@ fn run_peer_cases(args: &SweepArgs, cases: &Path, pool: &rayon::ThreadPool) -> C
         |i, r| tally.add(i, &r),
     )?;
     tally.report("cases", &streamed, pool.current_num_threads());
-    exit_if_interrupted(&streamed, n, args.run.output.as_deref());
+    exit_if_interrupted(&streamed, n, args.run.output.as_deref())?;
     if tally.invalid > 0 {
         return Err(CliError::Input(format!(
             "{} of the cases could not be simulated; the first: {}",
