@@ -155,12 +155,12 @@ pub fn describe_model(s: &upright::Scenario) -> String {
             pd.damping_nms_per_rad,
             pd.delay_s,
             pd.activation.map_or(String::new(), |a| format!(
-                ", activation {} rad/s ζ {}",
+                ", activation {:.1} rad/s ζ {}",
                 a.natural_frequency_radps, a.damping_ratio
             )),
             if pd.lean_weight != 0.0 {
                 format!(
-                    ", lean weight {} τ {} s",
+                    ", lean weight {} τ {:.2} s",
                     pd.lean_weight, pd.lean_time_constant_s
                 )
             } else {
