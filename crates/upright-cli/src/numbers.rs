@@ -3,8 +3,9 @@
 //! round-trip too, but writes 1e-320 as 320 digits and 1e300 as 301; a
 //! trajectory whose state decays to subnormals ballooned to 2.1 GB that way.
 
-/// The shortest round-trip text of `x`: plain for 10⁻⁶ ≤ |x| < 10⁹ and 0, `{:e}`
-/// form otherwise (`3.7e-320`, `1e300`); empty for NaN and ±∞ (an empty cell).
+/// The shortest round-trip text of `x`: plain for 10⁻⁴ ≤ |x| < 10⁹ and 0, `{:e}`
+/// form otherwise (`3.7e-320`, `1e300`), so no field is longer than 24 characters
+/// (`-0.0000011166646929140871` would be 25); empty for NaN and ±∞ (an empty cell).
 pub fn num(x: f64) -> String {
     let mut s = String::new();
     write_num(&mut s, x).expect("writing to a String cannot fail");
@@ -24,7 +25,7 @@ pub fn shown(x: f64) -> String {
 pub fn write_num(w: &mut impl std::fmt::Write, x: f64) -> std::fmt::Result {
     if !x.is_finite() {
         Ok(())
-    } else if x != 0.0 && !(1e-6..1e9).contains(&x.abs()) {
+    } else if x != 0.0 && !(1e-4..1e9).contains(&x.abs()) {
         write!(w, "{x:e}")
     } else {
         write!(w, "{x}")
@@ -44,6 +45,8 @@ mod tests {
             1e300,
             f64::MAX,
             5e-7,
+            -1.1166646929140871e-6,
+            -1.2345678901234567e-4,
             0.1,
             -2.5,
             123456789.0,

@@ -30,6 +30,12 @@ pub struct Ankle {
     /// Dorsiflexion strength \[N·m\]: the same limit towards the heel (resisting a
     /// backward tilt). `None`: unlimited.
     pub max_dorsiflexion_nm: Option<f64>,
+    /// The flat foot limits the ankle torque to what puts the centre of pressure on
+    /// the toe or the heel (eq. M12); past it the foot would rotate about that edge.
+    /// `false`: the torque is not limited by the foot (the `cop` criterion then
+    /// marks where the model stops being physical).
+    #[serde(default)]
+    pub foot_limits_torque: bool,
     /// Horizontal distance from the ankle forward to the toe \[m\].
     pub toe_m: f64,
     /// Horizontal distance from the ankle back to the heel \[m\].
@@ -48,6 +54,7 @@ impl Ankle {
             passive_damping_nms_per_rad: model.passive_damping_per_mgl_s * mgl,
             max_plantarflexion_nm: model.max_plantarflexion_nm,
             max_dorsiflexion_nm: model.max_dorsiflexion_nm,
+            foot_limits_torque: model.foot_limits_torque,
             toe_m,
             heel_m,
         }

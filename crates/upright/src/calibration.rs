@@ -174,6 +174,20 @@ pub fn predict(
     keys: &[FreeKey],
     values: &[f64],
 ) -> Result<Prediction, CalibrationError> {
+    predict_cached(ws, &mut Vec::new(), case, keys, values)
+}
+
+/// Lean-and-release results already computed at this point, by resolved scenario:
+/// several observations of one experiment share one run of the protocol.
+type ReleaseCache = Vec<(crate::Scenario, crate::release::ReleaseReport)>;
+
+fn predict_cached(
+    ws: &mut Workspace,
+    cache: &mut ReleaseCache,
+    case: &Case,
+    keys: &[FreeKey],
+    values: &[f64],
+) -> Result<Prediction, CalibrationError> {
     let s = scenario_with(&case.scenario, keys, values)?;
     let predicted;
     let z;
@@ -195,10 +209,12 @@ pub fn predict(
                     .iter()
                     .map(|c| c.usage_forward.max(c.usage_backward))
                     .fold(0.0, f64::max);
-                let usage = if foot_off.is_some() {
-                    usage.max(1.0)
-                } else {
-                    usage
+                // A loss of balance is past the limit by the share of the run that was
+                // left: 1 at the end of the run, 2 at its start (continuous with the
+                // balanced side's usage at 1).
+                let usage = match foot_off {
+                    Some(t) => 1.0 + ((s.duration_s - t) / s.duration_s).max(0.0),
+                    None => usage,
                 };
                 predicted = if foot_off.is_some() { 1.0 } else { 0.0 };
                 z = if case.value >= 0.5 {
@@ -221,7 +237,14 @@ pub fn predict(
         | Observable::TorqueOnsetS
         | Observable::PeakTorqueNm
         | Observable::TorqueRateNmps => {
-            let r = lean_release(&s)?;
+            let r = match cache.iter().find(|(c, _)| *c == s) {
+                Some((_, r)) => *r,
+                None => {
+                    let r = lean_release(&s)?;
+                    cache.push((s.clone(), r));
+                    r
+                }
+            };
             predicted = match case.observable {
                 Observable::LargestRecoverableLeanDeg => {
                     r.largest_recoverable_lean_rad.to_degrees()
@@ -285,9 +308,10 @@ pub fn evaluate(
     values: &[f64],
 ) -> Result<(Vec<Prediction>, Score), CalibrationError> {
     let mut ws = Workspace::default();
+    let mut cache = ReleaseCache::new();
     let predictions = cases
         .iter()
-        .map(|c| predict(&mut ws, c, keys, values))
+        .map(|c| predict_cached(&mut ws, &mut cache, c, keys, values))
         .collect::<Result<Vec<_>, _>>()?;
     let rms = |role: Role| {
         let z: Vec<f64> = predictions
@@ -333,6 +357,7 @@ fn from_box(k: &FreeKey, x: f64) -> f64 {
 struct Objective<'a> {
     cases: &'a [Case],
     keys: &'a [FreeKey],
+    evaluations: &'a std::sync::atomic::AtomicU64,
 }
 
 impl CostFunction for Objective<'_> {
@@ -340,6 +365,8 @@ impl CostFunction for Objective<'_> {
     type Output = f64;
 
     fn cost(&self, u: &Vec<f64>) -> Result<f64, ArgminError> {
+        self.evaluations
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let x: Vec<f64> = self
             .keys
             .iter()
@@ -385,7 +412,7 @@ pub fn fit(
     let n = keys.len();
     let mut rng = ChaCha12Rng::seed_from_u64(data.seed);
     let mut best: Option<(f64, Vec<f64>)> = None;
-    let mut evaluations = 0;
+    let evaluations = std::sync::atomic::AtomicU64::new(0);
     for start in 0..data.starts.max(1) {
         progress(start, data.starts.max(1));
         // Start 0 at the box centre (or the prior mean), later ones at random.
@@ -412,12 +439,18 @@ pub fn fit(
         let solver = NelderMead::new(simplex)
             .with_sd_tolerance(1e-9)
             .map_err(|e| CalibrationError::Optimiser(e.to_string()))?;
-        let result = Executor::new(Objective { cases, keys }, solver)
-            .configure(|s| s.max_iters(data.max_iters))
-            .run()
-            .map_err(|e| CalibrationError::Optimiser(e.to_string()))?;
+        let result = Executor::new(
+            Objective {
+                cases,
+                keys,
+                evaluations: &evaluations,
+            },
+            solver,
+        )
+        .configure(|s| s.max_iters(data.max_iters))
+        .run()
+        .map_err(|e| CalibrationError::Optimiser(e.to_string()))?;
         let state = result.state();
-        evaluations += state.get_func_counts().values().sum::<u64>();
         let cost = state.get_best_cost();
         let u = state.get_best_param().cloned().unwrap_or(u0);
         if best.as_ref().is_none_or(|(c, _)| cost < *c) {
@@ -433,7 +466,7 @@ pub fn fit(
         objective,
         predictions,
         score,
-        evaluations,
+        evaluations: evaluations.into_inner(),
     })
 }
 

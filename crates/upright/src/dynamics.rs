@@ -113,6 +113,33 @@ pub fn angular_acceleration_radps2(
     (body.mgl_nm * s - body.ml_kgm * accel_body_mps2 * c - ankle_torque_nm) / body.inertia_kgm2
 }
 
+/// The ankle torques \[N·m\] that put the centre of pressure exactly on the toe and
+/// on the heel (docs/model.md, eq. M12): the most the flat foot can transmit. From
+/// `τ = p·F_z` with F_z from eq. M6 and θ̈ from eq. M1, which is linear in τ:
+/// `τ = p·(M·g − M·L·ω²·cos θ − M·L·sin θ·(M·g·L·sin θ − M·L·a_b·cos θ)/I) /
+/// (1 − p·M·L·sin θ/I)`, with p = toe (returned first) and p = −heel.
+#[inline]
+pub fn foot_torque_limits_nm(
+    body: &Body,
+    sin_cos: (f64, f64),
+    omega_radps: f64,
+    accel_body_mps2: f64,
+    toe_m: f64,
+    heel_m: f64,
+) -> (f64, f64) {
+    let (s, c) = sin_cos;
+    let ml = body.ml_kgm;
+    let free = body.mgl_nm * s - ml * accel_body_mps2 * c;
+    let fz0 = body.mass_kg * GRAVITY_MPS2
+        - ml * omega_radps * omega_radps * c
+        - ml * s * free / body.inertia_kgm2;
+    let k = ml * s / body.inertia_kgm2;
+    (
+        toe_m * fz0 / (1.0 - toe_m * k),
+        -heel_m * fz0 / (1.0 + heel_m * k),
+    )
+}
+
 /// Vertical ground reaction F_z \[N\] (docs/model.md, eq. M6): the CoM is at height
 /// L·cos θ, so `F_z = M·(g − L·(θ̈·sin θ + ω²·cos θ))`.
 #[inline]

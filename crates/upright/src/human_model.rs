@@ -45,6 +45,8 @@ pub struct HumanModel {
     pub gain_growth_per_rad: f64,
     /// Acceleration feedback gain K_acc as a multiple of M·g·L \[s²\].
     pub accel_gain_per_mgl_s2: f64,
+    /// The flat foot limits the ankle torque (eq. M12).
+    pub foot_limits_torque: bool,
 }
 
 /// Quiet-stance proportional gain as a multiple of M·g·L: 1.44, the mean of two
@@ -94,6 +96,7 @@ impl HumanModel {
             lean_time_constant_s: 0.0,
             gain_growth_per_rad: 0.0,
             accel_gain_per_mgl_s2: 0.0,
+            foot_limits_torque: false,
         }
     }
 
@@ -119,6 +122,7 @@ impl HumanModel {
             lean_time_constant_s: f.lean_time_constant_s,
             gain_growth_per_rad: 0.0,
             accel_gain_per_mgl_s2: f.accel_gain_per_mgl_s2,
+            foot_limits_torque: false,
         }
     }
 
@@ -158,10 +162,11 @@ pub struct CalibratedFit {
 
 /// The shipped fit (regenerate with `upright calibrate data/calibration/default.toml`).
 pub const CALIBRATED_FIT: CalibratedFit = CalibratedFit {
-    gain_per_mgl: 1.5314966952024598,
-    damping_per_mgl_s: 0.5520073463266514,
-    delay_s: 0.07976038446173858,
-    activation_radps: 15.773247924685535,
-    lean_time_constant_s: 0.22825152151097713,
+    gain_per_mgl: 1.456475519721245,
+    damping_per_mgl_s: 0.5374890330398886,
+    delay_s: 0.08281995445296031,
+    activation_radps: 14.657963631118935,
+    lean_time_constant_s: 0.31168720975868053,
+    // Not fitted by the default dataset (docs/calibration.md).
     accel_gain_per_mgl_s2: 0.0,
 };

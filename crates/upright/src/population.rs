@@ -731,12 +731,17 @@ impl Person {
         let mgl = passenger.gravity_stiffness_nm_per_rad();
         let foot = self.foot_per_stature * self.stature_m;
         let limit = |v: f64| v.is_finite().then_some(v);
+        // The base's passive ankle, as multiples of its passenger's M·g·L, and its
+        // foot limit carry over.
+        let base_mgl = base.passenger.gravity_stiffness_nm_per_rad();
         let ankle = Ankle {
+            passive_stiffness_nm_per_rad: base.ankle.passive_stiffness_nm_per_rad / base_mgl * mgl,
+            passive_damping_nms_per_rad: base.ankle.passive_damping_nms_per_rad / base_mgl * mgl,
             max_plantarflexion_nm: limit(self.max_plantarflexion_nm),
             max_dorsiflexion_nm: limit(self.max_dorsiflexion_nm),
+            foot_limits_torque: base.ankle.foot_limits_torque,
             toe_m: crate::ankle::TOE_SHARE_OF_FOOT * foot,
             heel_m: (1.0 - crate::ankle::TOE_SHARE_OF_FOOT) * foot,
-            ..Ankle::default_for(&passenger)
         };
         // The base's delayed-PD onset, lean, gain growth and activation carry over;
         // gains and delay are the passenger's own.

@@ -87,6 +87,7 @@ fn ankle_table(a: &Ankle) -> Table {
         passive_damping_nms_per_rad,
         max_plantarflexion_nm,
         max_dorsiflexion_nm,
+        foot_limits_torque,
         toe_m,
         heel_m,
     } = a;
@@ -104,6 +105,7 @@ fn ankle_table(a: &Ankle) -> Table {
         limit(*max_plantarflexion_nm),
     );
     t.insert("max_dorsiflexion_nm".into(), limit(*max_dorsiflexion_nm));
+    t.insert("foot_limits_torque".into(), (*foot_limits_torque).into());
     t
 }
 

@@ -389,6 +389,7 @@ const ANKLE_KEYS: &[&str] = &[
     "max_torque_nm",
     "max_plantarflexion_nm",
     "max_dorsiflexion_nm",
+    "foot_limits_torque",
     "toe_m",
     "heel_m",
 ];
@@ -407,6 +408,7 @@ const MODEL_KEYS: &[&str] = &[
     "lean_time_constant_s",
     "gain_growth_per_rad",
     "accel_gain_per_mgl_s2",
+    "foot_limits_torque",
 ];
 const PD_KEYS: &[&str] = &[
     "kind",
@@ -572,6 +574,18 @@ impl<'a> Section<'a> {
                 k,
                 format!("expected a number, found {}", show(v)),
                 &format!("write a plain number, e.g. {k} = 1.5"),
+            )),
+        }
+    }
+
+    fn bool(&self, k: &str) -> Result<Option<bool>, FileError> {
+        match self.table.get(k) {
+            None => Ok(None),
+            Some(Value::Boolean(b)) => Ok(Some(*b)),
+            Some(v) => Err(self.err(
+                k,
+                format!("expected true or false, found {}", show(v)),
+                &format!("write {k} = true"),
             )),
         }
     }
@@ -844,6 +858,9 @@ fn resolve_model(s: Option<Section>) -> Result<HumanModel, FileError> {
             *field = v;
         }
     }
+    if let Some(v) = s.bool("foot_limits_torque")? {
+        m.foot_limits_torque = v;
+    }
     if let Some(v) = s.limit("max_plantarflexion_nm")? {
         m.max_plantarflexion_nm = v;
     }
@@ -893,6 +910,9 @@ fn resolve_ankle(
         }
         a.max_plantarflexion_nm = v;
         a.max_dorsiflexion_nm = v;
+    }
+    if let Some(v) = s.bool("foot_limits_torque")? {
+        a.foot_limits_torque = v;
     }
     if let Some(v) = s.limit("max_plantarflexion_nm")? {
         a.max_plantarflexion_nm = v;

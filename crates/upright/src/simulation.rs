@@ -52,7 +52,9 @@ pub struct Observation {
     pub active_demand_nm: f64,
     /// Total demanded, passive + active \[N·m\].
     pub demand_nm: f64,
-    /// Total ankle torque after the strength limit \[N·m\].
+    /// Total ankle torque after the strength limit, before the foot's \[N·m\].
+    pub muscle_nm: f64,
+    /// Total ankle torque acting on the body, after both limits \[N·m\].
     pub ankle_nm: f64,
     /// θ̈ \[rad/s²\].
     pub alpha_radps2: f64,
@@ -81,6 +83,7 @@ struct Torques {
     active_demand_nm: f64,
     demand_nm: f64,
     ankle_nm: f64,
+    muscle_nm: f64,
     alpha_radps2: f64,
     sc: (f64, f64),
     inner_rate: Inner,
@@ -104,6 +107,7 @@ pub struct Model<'a> {
     profile: CompiledProfile<'a>,
     toe_m: f64,
     heel_m: f64,
+    foot_limits_torque: bool,
     forward_limit_rad: f64,
     backward_limit_rad: f64,
 }
@@ -140,6 +144,7 @@ impl<'a> Model<'a> {
             profile: s.profile.compile(),
             toe_m: s.ankle.toe_m,
             heel_m: s.ankle.heel_m,
+            foot_limits_torque: s.ankle.foot_limits_torque,
             forward_limit_rad: s.criteria.forward_limit_rad,
             backward_limit_rad: s.criteria.backward_limit_rad,
         }
@@ -219,8 +224,21 @@ impl<'a> Model<'a> {
             }
         };
         let demand_nm = passive_nm + active_demand_nm;
-        let ankle_nm = demand_nm.clamp(-self.max_dorsi, self.max_plantar);
+        let muscle_nm = demand_nm.clamp(-self.max_dorsi, self.max_plantar);
         let sc = dynamics::sin_cos(theta);
+        let ankle_nm = if self.foot_limits_torque {
+            let (hi, lo) = dynamics::foot_torque_limits_nm(
+                &self.body,
+                sc,
+                omega,
+                accel_body_mps2,
+                self.toe_m,
+                self.heel_m,
+            );
+            muscle_nm.clamp(lo, hi)
+        } else {
+            muscle_nm
+        };
         let alpha_radps2 =
             dynamics::angular_acceleration_radps2(&self.body, sc, accel_body_mps2, ankle_nm);
         Torques {
@@ -229,6 +247,7 @@ impl<'a> Model<'a> {
             passive_nm,
             active_demand_nm,
             demand_nm,
+            muscle_nm,
             ankle_nm,
             alpha_radps2,
             sc,
@@ -287,6 +306,7 @@ impl<'a> Model<'a> {
             passive_nm: q.passive_nm,
             active_demand_nm: q.active_demand_nm,
             demand_nm: q.demand_nm,
+            muscle_nm: q.muscle_nm,
             ankle_nm: q.ankle_nm,
             alpha_radps2: q.alpha_radps2,
             fz_n: dynamics::vertical_force_n(&self.body, q.sc, omega, q.alpha_radps2),
@@ -304,9 +324,11 @@ impl<'a> Model<'a> {
                 theta - self.forward_limit_rad,
                 -theta - self.backward_limit_rad,
             ),
+            // The muscles' torque against what the foot can transmit: with the foot
+            // limiting the torque, this is where the foot starts to rotate.
             Criterion::Cop => (
-                o.ankle_nm - o.fz_n * self.toe_m,
-                -o.ankle_nm - o.fz_n * self.heel_m,
+                o.muscle_nm - o.fz_n * self.toe_m,
+                -o.muscle_nm - o.fz_n * self.heel_m,
             ),
             Criterion::Xcom => (o.xcom_m - self.toe_m, -o.xcom_m - self.heel_m),
             Criterion::Torque => (

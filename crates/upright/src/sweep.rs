@@ -710,6 +710,7 @@ pub fn peer_case_scenario(c: &[f64; 20]) -> Scenario {
             passive_damping_nms_per_rad: c[5],
             max_plantarflexion_nm: Some(c[6]),
             max_dorsiflexion_nm: Some(c[6]),
+            foot_limits_torque: false,
             toe_m: c[7],
             heel_m: c[8],
         },

@@ -40,6 +40,7 @@ const CASES: &[(&str, &str, &str)] = &[
     (DEFAULT, "ankle.max_torque_nm", "\"none\""),
     (DEFAULT, "ankle.max_plantarflexion_nm", "150"),
     (DEFAULT, "ankle.max_dorsiflexion_nm", "60"),
+    (DEFAULT, "ankle.foot_limits_torque", "true"),
     (DEFAULT, "ankle.toe_m", "0.18"),
     (DEFAULT, "ankle.heel_m", "0.07"),
     (DEFAULT, "controller.kind", "none"),
@@ -92,6 +93,7 @@ const CASES: &[(&str, &str, &str)] = &[
     (DEFAULT, "model.lean_time_constant_s", "0.5"),
     (DEFAULT, "model.gain_growth_per_rad", "1.0"),
     (DEFAULT, "model.accel_gain_per_mgl_s2", "0.01"),
+    (DEFAULT, "model.foot_limits_torque", "true"),
 ];
 
 /// Keys a population case does not take from the scenario: it draws the passenger,
@@ -122,14 +124,10 @@ const DRAWN_BY_POPULATION: &[&str] = &[
     "controller.horizon_s",
 ];
 
-/// Keys a population case should take from the scenario but does not: the model's
-/// passive ankle ratios (`Person::scenario` builds the passive ankle from the default
-/// model, not the scenario's). Known drift, left to the population's owner; when it
-/// is fixed this test fails and the key moves out of this list.
-const DROPPED_BY_POPULATION: &[&str] = &[
-    "model.passive_stiffness_per_mgl",
-    "model.passive_damping_per_mgl_s",
-];
+/// Keys a population case should take from the scenario but does not (known drift;
+/// when one is fixed this test fails and the key moves out of this list). None now:
+/// the model's passive ankle ratios are carried since the calibrated model.
+const DROPPED_BY_POPULATION: &[&str] = &[];
 
 /// Keys not set one by one here, and why.
 const NOT_SET_HERE: &[(&str, &str)] = &[

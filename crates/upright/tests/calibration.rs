@@ -29,10 +29,12 @@ fn the_shipped_default_is_the_calibration_of_the_shipped_dataset() {
             CALIBRATED_FIT.lean_time_constant_s,
         ),
     ];
+    assert_eq!(f.values.len(), shipped.len(), "the dataset fits these keys");
+    assert_eq!(CALIBRATED_FIT.accel_gain_per_mgl_s2, 0.0, "not fitted: 0");
     for (key, value) in shipped {
         let (_, fitted) = f.values.iter().find(|(k, _)| k == key).expect("fitted");
         assert!(
-            (fitted - value).abs() <= 1e-9 * value.abs(),
+            (fitted - value).abs() <= 1e-9 * value.abs().max(1e-6),
             "{key}: calibration gives {fitted}, shipped {value}; update CALIBRATED_FIT"
         );
     }

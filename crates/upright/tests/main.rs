@@ -14,6 +14,7 @@ mod calibration;
 mod common;
 mod faults;
 mod physics;
+mod physiology;
 mod properties;
 mod sweep;
 mod validation;

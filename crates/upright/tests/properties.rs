@@ -80,6 +80,7 @@ fn ankle(mgl: f64, strength_limit: bool) -> impl Strategy<Value = Ankle> {
             passive_damping_nms_per_rad: b * mgl,
             max_plantarflexion_nm: max_torque_nm,
             max_dorsiflexion_nm: max_torque_nm,
+            foot_limits_torque: false,
             toe_m,
             heel_m,
         },
@@ -583,7 +584,9 @@ fn fuzz_profile_csv_g_overflow_in_unit_conversion() {
     let bytes: &[u8] = b"\xef\xbb\xbftime_ms,accel_g\r\r,\n0.100,-0.\r\n200,-0.251e308\r\n";
     let e = upright::profile_csv::parse_csv_profile(bytes, "fuzz.csv")
         .expect_err("an acceleration that overflows is refused");
-    assert_eq!(e.location, "fuzz.csv:3", "{e}");
+    // Line 5: each lone CR ends a line too (issue 10), so the blank line after the
+    // header counts; it was reported as line 3 before.
+    assert_eq!(e.location, "fuzz.csv:5", "{e}");
     assert!(
         e.message.contains("`accel_g` = -0.251e308") && e.message.contains("too large"),
         "{e}"
