@@ -572,7 +572,9 @@ fn fuzz_profile_csv_g_overflow_in_unit_conversion() {
     let bytes: &[u8] = b"\xef\xbb\xbftime_ms,accel_g\r\r,\n0.100,-0.\r\n200,-0.251e308\r\n";
     let e = upright::profile_csv::parse_csv_profile(bytes, "fuzz.csv")
         .expect_err("an acceleration that overflows is refused");
-    assert_eq!(e.location, "fuzz.csv:3", "{e}");
+    // Line 5: the two lone CRs after the header end lines too (as they do for the
+    // csv reader); counting only LFs said line 3 (faults::cr_only_line_ends_keep_line_numbers).
+    assert_eq!(e.location, "fuzz.csv:5", "{e}");
     assert!(
         e.message.contains("`accel_g` = -0.251e308") && e.message.contains("too large"),
         "{e}"
