@@ -1,6 +1,6 @@
 //! stdout and stderr that never panic. `println!` panics when stdout is a closed
-//! pipe or a full disk; every line the command prints goes through [`out!`] and
-//! [`outln!`] (stdout) or [`errln!`] (stderr) instead.
+//! pipe or a full disk; every line the command prints goes through [`out!`](crate::out!) and
+//! [`outln!`](crate::outln!) (stdout) or [`errln!`](crate::errln!) (stderr) instead.
 //!
 //! - stdout closed by its reader (EPIPE, `upright … | head -1`): the reader's
 //!   choice, not a failure. Further stdout text is dropped, the run completes (its

@@ -55,7 +55,9 @@ pub fn install() {
                 .compare_exchange(0, signal, Ordering::SeqCst, Ordering::SeqCst)
                 .is_ok();
             if !(first && GRACEFUL.load(Ordering::SeqCst)) {
-                errln!("interrupted: stopped at once; no output file was written or changed");
+                errln!(
+                    "interrupted: stopped at once; temporary files removed, outputs not replaced"
+                );
                 crate::atomic::abort(128 + signal);
             }
             errln!(
