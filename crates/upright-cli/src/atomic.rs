@@ -330,7 +330,26 @@ pub fn check_file(flag: &str, path: &Path) -> CliResult {
             )))
         }
     }
-    probe(flag, path, &real)
+    probe(flag, path, &real)?;
+    claim(flag, path, &dir, &real)
+}
+
+/// Refuses a second output of the run that names the same file as an earlier one
+/// (`--output x.csv --summary x.csv`: the second would silently replace the first).
+fn claim(flag: &str, path: &Path, dir: &Path, real: &Path) -> CliResult {
+    static CLAIMED: Mutex<Vec<(PathBuf, String)>> = Mutex::new(Vec::new());
+    let key = fs::canonicalize(dir)
+        .unwrap_or_else(|_| dir.to_path_buf())
+        .join(real.file_name().unwrap_or_default());
+    let mut claimed = CLAIMED.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, other)) = claimed.iter().find(|(k, _)| *k == key) {
+        return Err(CliError::Input(format!(
+            "{flag} {}: the same file as {other}\n  fix: give each output its own file",
+            path.display()
+        )));
+    }
+    claimed.push((key, format!("{flag} {}", path.display())));
+    Ok(())
 }
 
 /// Checks, before anything runs, that `dir` (given with `flag`) is a directory, or
@@ -397,6 +416,32 @@ mod tests {
         assert_eq!(reader.join().unwrap(), b"rows\n");
         assert!(is_special(&fifo), "the FIFO must not have been replaced");
         assert!(!is_special(&dir.path().join("absent")));
+    }
+
+    /// Temporary names are unpredictable (64 random bits), the files new (O_EXCL)
+    /// and private (0600) while written.
+    #[test]
+    fn temporary_files_are_random_exclusive_and_private() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("x.csv");
+        let (_a, pa) = create_temp(&target).unwrap();
+        let (_b, pb) = create_temp(&target).unwrap();
+        assert_ne!(pa, pb);
+        let prefix = format!(".x.csv.upright-tmp-{}-", std::process::id());
+        for p in [&pa, &pb] {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            let random = name
+                .strip_prefix(&prefix)
+                .unwrap()
+                .strip_suffix(".csv")
+                .unwrap();
+            assert_eq!(random.len(), 16, "{name}");
+            let mode = fs::metadata(p).unwrap().permissions().mode() & 0o777;
+            assert_eq!(mode, 0o600);
+        }
+        discard(&pa);
+        discard(&pb);
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 
     #[test]

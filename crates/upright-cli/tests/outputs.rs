@@ -201,3 +201,26 @@ fn tiny_values_are_written_in_exponent_form() {
     assert!(longest <= 24, "a field of {longest} characters");
     assert!(csv.contains("e-30"), "{}", &csv[..400]);
 }
+
+/// Two outputs of one run naming the same file (here through a symlink): refused
+/// before the run, instead of the second silently replacing the first.
+#[test]
+fn two_outputs_naming_one_file_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = dir.path().join("x.csv");
+    let link = dir.path().join("y.csv");
+    std::os::unix::fs::symlink("x.csv", &link).unwrap();
+    let err = stderr_of(
+        upright()
+            .args(["population", "--n", "3", "--output"])
+            .arg(&rows)
+            .arg("--summary")
+            .arg(&link),
+        2,
+    );
+    assert!(
+        err.contains("--summary") && err.contains("the same file as --output"),
+        "{err}"
+    );
+    assert!(!rows.exists());
+}
