@@ -331,7 +331,43 @@ pub fn check_file(flag: &str, path: &Path) -> CliResult {
         }
     }
     probe(flag, path, &real)?;
+    remove_stale_temps(&dir, &real);
     claim(flag, path, &dir, &real)
+}
+
+/// Removes the temporary files of `target` that a killed run left (SIGKILL cannot
+/// be caught): `.NAME.upright-tmp-PID-RANDOM…` whose PID is not a running process.
+/// Only where /proc lists the processes; another machine's runs on a shared
+/// directory would look dead, so nothing is removed when /proc is missing.
+fn remove_stale_temps(dir: &Path, target: &Path) {
+    let Some(name) = target.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return;
+    };
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let prefix = format!(".{name}.upright-tmp-");
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let Some((pid, random)) = file.strip_prefix(&prefix).and_then(|r| r.split_once('-')) else {
+            continue;
+        };
+        let ours = random.len() >= 16 && random[..16].bytes().all(|b| b.is_ascii_hexdigit());
+        let dead = pid
+            .parse::<u32>()
+            .is_ok_and(|p| p != std::process::id() && !Path::new(&format!("/proc/{p}")).exists());
+        if ours && dead && entry.file_type().is_ok_and(|t| t.is_file()) {
+            if fs::remove_file(entry.path()).is_ok() {
+                errln!(
+                    "note: removed {}, left by a killed run (process {pid})",
+                    entry.path().display()
+                );
+            }
+        }
+    }
 }
 
 /// Refuses a second output of the run that names the same file as an earlier one

@@ -11,7 +11,8 @@
 //!   temporary files are removed, no target is touched (crate::atomic::abort), and
 //!   the exit status is 128 + the signal.
 //!
-//! SIGKILL cannot be caught: its temporary files stay (`.NAME.upright-tmp-PID-…`).
+//! SIGKILL cannot be caught: its temporary files (`.NAME.upright-tmp-PID-…`) stay
+//! until the next run writing the same target removes them (crate::atomic).
 
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::sync::Once;

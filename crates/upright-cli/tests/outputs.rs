@@ -224,3 +224,34 @@ fn two_outputs_naming_one_file_are_refused() {
     );
     assert!(!rows.exists());
 }
+
+/// A temporary file left by a killed run (its process is gone) is removed by the
+/// next run writing the same target; one of a live process is kept.
+#[test]
+fn stale_temporary_files_of_killed_runs_are_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut gone = std::process::Command::new("true").spawn().unwrap();
+    let dead_pid = gone.id();
+    gone.wait().unwrap();
+    let stale = dir.path().join(format!(
+        ".t.csv.upright-tmp-{dead_pid}-0123456789abcdef.csv"
+    ));
+    let live = dir.path().join(format!(
+        ".t.csv.upright-tmp-{}-0123456789abcdef.csv",
+        std::process::id()
+    ));
+    let other = dir.path().join(".t.csv.upright-tmp-notes.txt");
+    for p in [&stale, &live, &other] {
+        fs::write(p, "x").unwrap();
+    }
+    let err = stderr_of(
+        upright()
+            .arg("simulate")
+            .arg("--trajectory")
+            .arg(dir.path().join("t.csv")),
+        0,
+    );
+    assert!(!stale.exists(), "{err}");
+    assert!(err.contains("left by a killed run"), "{err}");
+    assert!(live.exists() && other.exists());
+}
