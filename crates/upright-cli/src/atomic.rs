@@ -359,13 +359,12 @@ fn remove_stale_temps(dir: &Path, target: &Path) {
         let dead = pid
             .parse::<u32>()
             .is_ok_and(|p| p != std::process::id() && !Path::new(&format!("/proc/{p}")).exists());
-        if ours && dead && entry.file_type().is_ok_and(|t| t.is_file()) {
-            if fs::remove_file(entry.path()).is_ok() {
-                errln!(
-                    "note: removed {}, left by a killed run (process {pid})",
-                    entry.path().display()
-                );
-            }
+        let file = entry.file_type().is_ok_and(|t| t.is_file());
+        if ours && dead && file && fs::remove_file(entry.path()).is_ok() {
+            errln!(
+                "note: removed {}, left by a killed run (process {pid})",
+                entry.path().display()
+            );
         }
     }
 }
