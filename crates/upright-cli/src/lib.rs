@@ -40,5 +40,7 @@ fn dispatch(cli: &Cli) -> CliResult {
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Population(a) => commands::population::run(a),
         Command::Envelope(a) => commands::envelope::run(a),
+        Command::Release(a) => commands::release::run(a),
+        Command::Calibrate(a) => commands::calibrate::run(a),
     }
 }

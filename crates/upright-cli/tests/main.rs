@@ -13,6 +13,7 @@
 //! - `interrupts`: Ctrl-C and SIGTERM: exit statuses, truncated outputs, no temp files.
 //! - `streams`: a closed or full stdout, a full stderr.
 
+mod agreement;
 mod bad_input;
 mod errors;
 mod files;

@@ -22,12 +22,15 @@
 #![warn(missing_docs)]
 
 pub mod ankle;
+pub mod calibration;
+pub mod calibration_file;
 pub mod controller;
 pub mod criteria;
 pub mod dynamics;
 pub mod envelope;
 pub mod error;
 pub mod history;
+pub mod human_model;
 pub mod integrator;
 pub mod outcome;
 pub mod passenger;
@@ -35,8 +38,10 @@ pub mod population;
 pub mod profile;
 pub mod profile_csv;
 pub mod reference;
+pub mod release;
 pub mod report2021;
 pub mod scenario;
+pub mod scenario_dump;
 pub mod scenario_file;
 pub mod scenario_presets;
 pub mod simulation;
@@ -45,9 +50,10 @@ pub mod trajectory;
 pub mod units;
 
 pub use ankle::Ankle;
-pub use controller::{Controller, DelayedPd, ReportController};
+pub use controller::{Activation, Controller, DelayedPd, ReportController};
 pub use criteria::{Criteria, Criterion, Direction};
 pub use error::{InvalidParameter, SimulationError};
+pub use human_model::HumanModel;
 pub use outcome::{CriterionResult, Crossing, EndReason, Outcome, Peaks, SimulationResult};
 pub use passenger::{Facing, Passenger};
 pub use population::Population;

@@ -208,6 +208,7 @@ fn is_table_key(key: &str) -> bool {
             | "profile"
             | "initial"
             | "population"
+            | "model"
             | "preset"
             | "name"
             | "description"
@@ -215,28 +216,37 @@ fn is_table_key(key: &str) -> bool {
 }
 
 /// Replaces a preset (or absent) profile by its trapezoid table, so its keys can
-/// be set one by one. Does nothing to other profiles.
+/// be set one by one. Trapezoid keys the preset table already overrides (e.g.
+/// `--set profile.peak_mps2=-0.3`) keep their values. Does nothing to other
+/// profiles.
 pub fn expand_profile_preset(table: &mut Table) {
-    let name = match table.get("profile") {
-        None => DEFAULT_PROFILE_PRESET.to_string(),
+    let given = match table.get("profile") {
+        None => Table::new(),
         Some(Value::Table(p)) if p.get("kind").and_then(Value::as_str) == Some("preset") => {
-            match p.get("name").and_then(Value::as_str) {
-                Some(n) => n.to_string(),
-                None => return,
-            }
+            p.clone()
         }
         _ => return,
     };
-    let Some(preset) = ProfilePreset::find(&name) else {
+    let name = match given.get("name") {
+        None if !table.contains_key("profile") => DEFAULT_PROFILE_PRESET,
+        Some(Value::String(n)) => n.as_str(),
+        _ => return,
+    };
+    let Some(preset) = ProfilePreset::find(name) else {
         return;
     };
     let t = &preset.pulse;
     let mut p = Table::new();
     p.insert("kind".into(), "trapezoid".into());
-    p.insert("onset_s".into(), t.onset_s.into());
-    p.insert("jerk_mps3".into(), t.jerk_mps3.into());
-    p.insert("peak_mps2".into(), t.peak_mps2.into());
-    p.insert("hold_s".into(), t.hold_s.into());
+    for (key, value) in [
+        ("onset_s", t.onset_s),
+        ("jerk_mps3", t.jerk_mps3),
+        ("peak_mps2", t.peak_mps2),
+        ("hold_s", t.hold_s),
+    ] {
+        let v = given.get(key).cloned().unwrap_or(value.into());
+        p.insert(key.into(), v);
+    }
     table.insert("profile".into(), Value::Table(p));
 }
 
@@ -348,7 +358,10 @@ impl Fast {
             (PdOnset, _, Controller::DelayedPd(pd)) => pd.onset_s = x,
             (PassiveK, _, _) => s.ankle.passive_stiffness_nm_per_rad = x,
             (PassiveB, _, _) => s.ankle.passive_damping_nms_per_rad = x,
-            (MaxTorque, _, _) => s.ankle.max_torque_nm = Some(x),
+            (MaxTorque, _, _) => {
+                s.ankle.max_plantarflexion_nm = Some(x);
+                s.ankle.max_dorsiflexion_nm = Some(x);
+            }
             (Toe, _, _) => s.ankle.toe_m = x,
             (Heel, _, _) => s.ankle.heel_m = x,
             (ForwardLimit, _, _) => s.criteria.forward_limit_rad = x.to_radians(),
@@ -446,10 +459,10 @@ impl Sweep {
         axes: Vec<Axis>,
     ) -> Result<Sweep, FileError> {
         let mut base_table = loaded.table.clone();
-        if axes
-            .iter()
-            .any(|a| a.key.starts_with("profile.") && a.key != "profile.kind")
-        {
+        // Varying a preset's trapezoid values: expand it (or the default profile).
+        // Varying the preset itself (`profile.name`) or the kind: keep the table.
+        let keeps_preset = |a: &Axis| matches!(a.key.as_str(), "profile.kind" | "profile.name");
+        if axes.iter().any(|a| a.key.starts_with("profile.")) && !axes.iter().any(keeps_preset) {
             expand_profile_preset(&mut base_table);
         }
         for (i, a) in axes.iter().enumerate() {
@@ -695,7 +708,8 @@ pub fn peer_case_scenario(c: &[f64; 20]) -> Scenario {
         ankle: Ankle {
             passive_stiffness_nm_per_rad: c[4],
             passive_damping_nms_per_rad: c[5],
-            max_torque_nm: Some(c[6]),
+            max_plantarflexion_nm: Some(c[6]),
+            max_dorsiflexion_nm: Some(c[6]),
             toe_m: c[7],
             heel_m: c[8],
         },
@@ -705,6 +719,10 @@ pub fn peer_case_scenario(c: &[f64; 20]) -> Scenario {
             delay_s: c[11],
             onset_s: 0.0,
             lean_weight: 0.0,
+            lean_time_constant_s: 0.0,
+            gain_growth_per_rad: 0.0,
+            accel_gain_nms2_per_rad: 0.0,
+            activation: None,
         }),
         criteria,
         profile: Profile::Trapezoid(Trapezoid {

@@ -8,7 +8,9 @@
 //! - `faults`: inputs that used to give silently wrong or misleading results.
 
 mod accuracy;
+mod agreement;
 mod behaviour;
+mod calibration;
 mod common;
 mod faults;
 mod physics;
