@@ -198,7 +198,8 @@ fn tiny_values_are_written_in_exponent_form() {
     );
     let csv = fs::read_to_string(&traj).unwrap();
     let longest = csv.split([',', '\n']).map(str::len).max().unwrap();
-    assert!(longest <= 24, "a field of {longest} characters");
+    // At most 26: a sign, "0.00000" and 17 significant digits just above 1e-6.
+    assert!(longest <= 26, "a field of {longest} characters");
     assert!(csv.contains("e-30"), "{}", &csv[..400]);
 }
 
