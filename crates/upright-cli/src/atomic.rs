@@ -330,7 +330,61 @@ pub fn check_file(flag: &str, path: &Path) -> CliResult {
             )))
         }
     }
-    probe(flag, path, &real)
+    probe(flag, path, &real)?;
+    remove_stale_temps(&dir, &real);
+    claim(flag, path, &dir, &real)
+}
+
+/// Removes the temporary files of `target` that a killed run left (SIGKILL cannot
+/// be caught): `.NAME.upright-tmp-PID-RANDOM…` whose PID is not a running process.
+/// Only where /proc lists the processes; another machine's runs on a shared
+/// directory would look dead, so nothing is removed when /proc is missing.
+fn remove_stale_temps(dir: &Path, target: &Path) {
+    let Some(name) = target.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return;
+    };
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let prefix = format!(".{name}.upright-tmp-");
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let Some((pid, random)) = file.strip_prefix(&prefix).and_then(|r| r.split_once('-')) else {
+            continue;
+        };
+        let ours = random.len() >= 16 && random[..16].bytes().all(|b| b.is_ascii_hexdigit());
+        let dead = pid
+            .parse::<u32>()
+            .is_ok_and(|p| p != std::process::id() && !Path::new(&format!("/proc/{p}")).exists());
+        let file = entry.file_type().is_ok_and(|t| t.is_file());
+        if ours && dead && file && fs::remove_file(entry.path()).is_ok() {
+            errln!(
+                "note: removed {}, left by a killed run (process {pid})",
+                entry.path().display()
+            );
+        }
+    }
+}
+
+/// Refuses a second output of the run that names the same file as an earlier one
+/// (`--output x.csv --summary x.csv`: the second would silently replace the first).
+fn claim(flag: &str, path: &Path, dir: &Path, real: &Path) -> CliResult {
+    static CLAIMED: Mutex<Vec<(PathBuf, String)>> = Mutex::new(Vec::new());
+    let key = fs::canonicalize(dir)
+        .unwrap_or_else(|_| dir.to_path_buf())
+        .join(real.file_name().unwrap_or_default());
+    let mut claimed = CLAIMED.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, other)) = claimed.iter().find(|(k, _)| *k == key) {
+        return Err(CliError::Input(format!(
+            "{flag} {}: the same file as {other}\n  fix: give each output its own file",
+            path.display()
+        )));
+    }
+    claimed.push((key, format!("{flag} {}", path.display())));
+    Ok(())
 }
 
 /// Checks, before anything runs, that `dir` (given with `flag`) is a directory, or
@@ -397,6 +451,32 @@ mod tests {
         assert_eq!(reader.join().unwrap(), b"rows\n");
         assert!(is_special(&fifo), "the FIFO must not have been replaced");
         assert!(!is_special(&dir.path().join("absent")));
+    }
+
+    /// Temporary names are unpredictable (64 random bits), the files new (O_EXCL)
+    /// and private (0600) while written.
+    #[test]
+    fn temporary_files_are_random_exclusive_and_private() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("x.csv");
+        let (_a, pa) = create_temp(&target).unwrap();
+        let (_b, pb) = create_temp(&target).unwrap();
+        assert_ne!(pa, pb);
+        let prefix = format!(".x.csv.upright-tmp-{}-", std::process::id());
+        for p in [&pa, &pb] {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            let random = name
+                .strip_prefix(&prefix)
+                .unwrap()
+                .strip_suffix(".csv")
+                .unwrap();
+            assert_eq!(random.len(), 16, "{name}");
+            let mode = fs::metadata(p).unwrap().permissions().mode() & 0o777;
+            assert_eq!(mode, 0o600);
+        }
+        discard(&pa);
+        discard(&pb);
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 
     #[test]

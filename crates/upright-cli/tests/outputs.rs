@@ -198,6 +198,61 @@ fn tiny_values_are_written_in_exponent_form() {
     );
     let csv = fs::read_to_string(&traj).unwrap();
     let longest = csv.split([',', '\n']).map(str::len).max().unwrap();
-    assert!(longest <= 24, "a field of {longest} characters");
+    // At most 26: a sign, "0.00000" and 17 significant digits just above 1e-6.
+    assert!(longest <= 26, "a field of {longest} characters");
     assert!(csv.contains("e-30"), "{}", &csv[..400]);
+}
+
+/// Two outputs of one run naming the same file (here through a symlink): refused
+/// before the run, instead of the second silently replacing the first.
+#[test]
+fn two_outputs_naming_one_file_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = dir.path().join("x.csv");
+    let link = dir.path().join("y.csv");
+    std::os::unix::fs::symlink("x.csv", &link).unwrap();
+    let err = stderr_of(
+        upright()
+            .args(["population", "--n", "3", "--output"])
+            .arg(&rows)
+            .arg("--summary")
+            .arg(&link),
+        2,
+    );
+    assert!(
+        err.contains("--summary") && err.contains("the same file as --output"),
+        "{err}"
+    );
+    assert!(!rows.exists());
+}
+
+/// A temporary file left by a killed run (its process is gone) is removed by the
+/// next run writing the same target; one of a live process is kept.
+#[test]
+fn stale_temporary_files_of_killed_runs_are_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut gone = std::process::Command::new("true").spawn().unwrap();
+    let dead_pid = gone.id();
+    gone.wait().unwrap();
+    let stale = dir.path().join(format!(
+        ".t.csv.upright-tmp-{dead_pid}-0123456789abcdef.csv"
+    ));
+    let live = dir.path().join(format!(
+        ".t.csv.upright-tmp-{}-0123456789abcdef.csv",
+        std::process::id()
+    ));
+    let other = dir.path().join(".t.csv.upright-tmp-notes.txt");
+    for p in [&stale, &live, &other] {
+        fs::write(p, "x").unwrap();
+    }
+    let err = stderr_of(
+        upright()
+            .arg("simulate")
+            .arg("--trajectory")
+            .arg(dir.path().join("t.csv")),
+        0,
+    );
+    assert!(!stale.exists(), "{err}");
+    assert!(err.contains("left by a killed run"), "{err}");
+    assert!(live.exists() && other.exists());
 }
