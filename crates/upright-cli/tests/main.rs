@@ -15,6 +15,7 @@
 
 mod agreement;
 mod bad_input;
+mod calibrate;
 mod errors;
 mod files;
 mod interrupts;

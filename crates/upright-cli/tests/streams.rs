@@ -15,6 +15,13 @@ const COMMANDS: &[&[&str]] = &[
     &["envelope", "--jerk", "1:2:2"],
     &["population", "--n", "20"],
     &["sweep", "--vary", "profile.peak_mps2=-1:-2:3"],
+    &["release"],
+    &[
+        "calibrate",
+        "data/calibration/default.toml",
+        "--fit",
+        "model.gain_per_mgl=1:2",
+    ],
     &["--help"],
 ];
 

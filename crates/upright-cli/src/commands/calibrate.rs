@@ -70,12 +70,15 @@ pub fn run(args: &CalibrateArgs) -> CliResult {
             args.dataset.display()
         )));
     }
+    if let Some(out) = &args.output {
+        crate::atomic::check_file("--output", out)?;
+    }
     let show = !args.json;
     let f = fit(&data, &data.cases, &keys, |i, n| {
         if show && i < n {
-            eprint!("\rcalibrate: start {}/{n}", i + 1);
+            let _ = err!("\rcalibrate: start {}/{n}", i + 1);
         } else if show {
-            eprintln!("\rcalibrate: {n} starts done   ");
+            let _ = errln!("\rcalibrate: {n} starts done   ");
         }
     })
     .map_err(|e| CliError::Input(e.to_string()))?;
@@ -83,9 +86,9 @@ pub fn run(args: &CalibrateArgs) -> CliResult {
         Some(
             cross_validate(&data, &keys, |i, n| {
                 if show && i < n {
-                    eprint!("\rcross-validate: {}/{n}", i + 1);
+                    let _ = err!("\rcross-validate: {}/{n}", i + 1);
                 } else if show {
-                    eprintln!();
+                    let _ = err!("\n");
                 }
             })
             .map_err(|e| CliError::Input(e.to_string()))?,
@@ -106,28 +109,29 @@ pub fn run(args: &CalibrateArgs) -> CliResult {
             "cases": f.predictions,
             "cross_validation": cv,
         });
-        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        outln!("{}", serde_json::to_string_pretty(&v).expect("json"))?;
         return Ok(());
     }
-    println!(
+    outln!(
         "fitted ({} evaluations, objective {:.4}):",
-        f.evaluations, f.objective
-    );
+        f.evaluations,
+        f.objective
+    )?;
     for (k, v) in &f.values {
-        println!("  {k} = {v:.6}");
+        outln!("  {k} = {v:.6}")?;
     }
-    println!();
-    print!("{}", table(&f.predictions));
-    println!();
-    println!(
+    outln!()?;
+    out!("{}", table(&f.predictions))?;
+    outln!()?;
+    outln!(
         "fit score (RMS z, fit cases): {:.3}; check score (RMS z, check cases): {:.3}; prior: {:.3}",
         f.score.fit_rms_z, f.score.check_rms_z, f.score.prior
-    );
+    )?;
     if let Some(cv) = cv {
-        println!("\nleave-one-out (each fit case predicted by a fit without it):");
-        print!("{}", table(&cv));
+        outln!("\nleave-one-out (each fit case predicted by a fit without it):")?;
+        out!("{}", table(&cv))?;
         let rms = (cv.iter().map(|p| p.z * p.z).sum::<f64>() / cv.len().max(1) as f64).sqrt();
-        println!("leave-one-out RMS z: {rms:.3}");
+        outln!("leave-one-out RMS z: {rms:.3}")?;
     }
     Ok(())
 }

@@ -28,19 +28,19 @@ pub fn run(args: &ReleaseArgs) -> CliResult {
             "peak_torque_nm": r.peak_torque_nm,
             "peak_torque_rate_nmps": r.peak_torque_rate_nmps,
         });
-        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        outln!("{}", serde_json::to_string_pretty(&v).expect("json"))?;
         return Ok(());
     }
-    println!("scenario   {} ({})", loaded.name, loaded.passenger_label);
-    println!("model      {}: {}", loaded.model.name, describe_model(s));
-    println!(
+    outln!("scenario   {} ({})", loaded.name, loaded.passenger_label)?;
+    outln!("model      {}: {}", loaded.model.name, describe_model(s))?;
+    outln!(
         "largest recoverable lean  {:.2}° (static limit {:.2}°; Robinovitch et al. 2002: 5.9 ± 1.1°, static 14.9 ± 1.4°)",
         r.largest_recoverable_lean_rad.to_degrees(),
         r.static_lean_limit_rad.to_degrees()
-    );
-    println!(
+    )?;
+    outln!(
         "at that lean: torque onset {:.3} s after release (99 ± 13 ms), peak torque {:.1} N·m (116 ± 32), peak rate {:.0} N·m/s (372 ± 267)",
         r.torque_onset_s, r.peak_torque_nm, r.peak_torque_rate_nmps
-    );
+    )?;
     Ok(())
 }
