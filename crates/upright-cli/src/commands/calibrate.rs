@@ -76,9 +76,9 @@ pub fn run(args: &CalibrateArgs) -> CliResult {
     let show = !args.json;
     let f = fit(&data, &data.cases, &keys, |i, n| {
         if show && i < n {
-            let _ = err!("\rcalibrate: start {}/{n}", i + 1);
+            err!("\rcalibrate: start {}/{n}", i + 1);
         } else if show {
-            let _ = errln!("\rcalibrate: {n} starts done   ");
+            errln!("\rcalibrate: {n} starts done   ");
         }
     })
     .map_err(|e| CliError::Input(e.to_string()))?;
@@ -86,9 +86,9 @@ pub fn run(args: &CalibrateArgs) -> CliResult {
         Some(
             cross_validate(&data, &keys, |i, n| {
                 if show && i < n {
-                    let _ = err!("\rcross-validate: {}/{n}", i + 1);
+                    err!("\rcross-validate: {}/{n}", i + 1);
                 } else if show {
-                    let _ = err!("\n");
+                    err!("\n");
                 }
             })
             .map_err(|e| CliError::Input(e.to_string()))?,
