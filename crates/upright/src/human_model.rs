@@ -102,7 +102,8 @@ impl HumanModel {
 
     /// The calibrated model: the fitted values of `data/calibration/default.toml`
     /// (`upright calibrate` reproduces them; a test checks it), on top of the
-    /// sourced values it does not fit (passive ankle, strength, activation damping).
+    /// sourced values it does not fit (passive ankle, strength, activation damping)
+    /// and no lean reference, which the data do not identify.
     pub fn calibrated() -> HumanModel {
         let f = &CALIBRATED_FIT;
         HumanModel {
@@ -118,10 +119,12 @@ impl HumanModel {
                 natural_frequency_radps: f.activation_radps,
                 damping_ratio: crate::controller::ACTIVATION_DAMPING_RATIO,
             }),
-            lean_weight: 1.0,
-            lean_time_constant_s: f.lean_time_constant_s,
+            // Not identified by the dataset: no lean, no gain growth, no acceleration
+            // feedback (docs/calibration.md says why).
+            lean_weight: 0.0,
+            lean_time_constant_s: 0.0,
             gain_growth_per_rad: 0.0,
-            accel_gain_per_mgl_s2: f.accel_gain_per_mgl_s2,
+            accel_gain_per_mgl_s2: 0.0,
             foot_limits_torque: false,
         }
     }
@@ -154,19 +157,12 @@ pub struct CalibratedFit {
     pub delay_s: f64,
     /// `model.activation_radps`.
     pub activation_radps: f64,
-    /// `model.lean_time_constant_s`.
-    pub lean_time_constant_s: f64,
-    /// `model.accel_gain_per_mgl_s2`.
-    pub accel_gain_per_mgl_s2: f64,
 }
 
 /// The shipped fit (regenerate with `upright calibrate data/calibration/default.toml`).
 pub const CALIBRATED_FIT: CalibratedFit = CalibratedFit {
-    gain_per_mgl: 1.456475519721245,
-    damping_per_mgl_s: 0.5374890330398886,
-    delay_s: 0.08281995445296031,
-    activation_radps: 14.657963631118935,
-    lean_time_constant_s: 0.31168720975868053,
-    // Not fitted by the default dataset (docs/calibration.md).
-    accel_gain_per_mgl_s2: 0.0,
+    gain_per_mgl: 1.5573529418383483,
+    damping_per_mgl_s: 0.6162982151820147,
+    delay_s: 0.08534330571698086,
+    activation_radps: 16.173469889418627,
 };

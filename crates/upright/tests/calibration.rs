@@ -24,13 +24,8 @@ fn the_shipped_default_is_the_calibration_of_the_shipped_dataset() {
         ("model.damping_per_mgl_s", CALIBRATED_FIT.damping_per_mgl_s),
         ("model.delay_s", CALIBRATED_FIT.delay_s),
         ("model.activation_radps", CALIBRATED_FIT.activation_radps),
-        (
-            "model.lean_time_constant_s",
-            CALIBRATED_FIT.lean_time_constant_s,
-        ),
     ];
     assert_eq!(f.values.len(), shipped.len(), "the dataset fits these keys");
-    assert_eq!(CALIBRATED_FIT.accel_gain_per_mgl_s2, 0.0, "not fitted: 0");
     for (key, value) in shipped {
         let (_, fitted) = f.values.iter().find(|(k, _)| k == key).expect("fitted");
         assert!(
