@@ -10,6 +10,7 @@ use upright::{reference, simulate_in, RunOptions, StopRule, Workspace};
 fn one_case(c: &mut Criterion) {
     let balanced = reference::delayed_pd_balanced();
     let braking = reference::delayed_pd_braking();
+    let calibrated = reference::calibrated_balanced();
     let mut ws = Workspace::default();
     let quiet = RunOptions {
         record_trajectory: false,
@@ -31,6 +32,9 @@ fn one_case(c: &mut Criterion) {
     };
     c.bench_function("delayed_pd_braking_stop_at_foot_off", |b| {
         b.iter(|| simulate_in(&mut ws, black_box(&braking), &first).unwrap())
+    });
+    c.bench_function("calibrated_5s_balanced_default_step", |b| {
+        b.iter(|| simulate_in(&mut ws, black_box(&calibrated), &quiet).unwrap())
     });
 }
 

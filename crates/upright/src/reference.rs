@@ -219,3 +219,21 @@ pub fn delayed_pd_smooth() -> Scenario {
     s.ankle.max_dorsiflexion_nm = None;
     s
 }
+
+/// The benchmark case of the calibrated model: 5 s of the default passenger with the
+/// default (calibrated) model, activation dynamics included, in gentle braking
+/// (−0.2 m/s², 2 m/s³) that it withstands, all four criteria checked at every step.
+pub fn calibrated_balanced() -> Scenario {
+    let profile = Profile::Trapezoid(Trapezoid {
+        onset_s: 0.5,
+        jerk_mps3: 2.0,
+        peak_mps2: -0.2,
+        hold_s: 2.0,
+    });
+    let mut s = Scenario {
+        duration_s: 5.0,
+        ..Scenario::of_model(&HumanModel::calibrated(), Passenger::male_50th(), profile)
+    };
+    s.criteria = Criteria::new(&crate::criteria::ALL_CRITERIA);
+    s
+}

@@ -135,3 +135,11 @@ fn the_largest_recoverable_lean_is_within_the_published_range() {
     assert!(upright::release::recovers(&mut ws, &s, limit).unwrap());
     assert!(!upright::release::recovers(&mut ws, &s, limit + 1e-4).unwrap());
 }
+
+/// The calibrated benchmark case is what it says: balanced for its whole 5 s.
+#[test]
+fn the_calibrated_benchmark_case_is_balanced() {
+    let r = run(&upright::reference::calibrated_balanced());
+    assert_eq!(r.outcome, upright::Outcome::Balanced);
+    assert_eq!(r.end_s, 5.0);
+}
