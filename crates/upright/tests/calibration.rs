@@ -92,3 +92,30 @@ fn a_fit_recovers_the_parameters_that_generated_its_data() {
         assert!((v - t).abs() < 0.03 * t, "{k}: recovered {v}, truth {t}");
     }
 }
+
+/// Leave-one-out refits without each fit case and predicts it: one finite prediction
+/// per fit case, in the dataset's order.
+#[test]
+fn leave_one_out_predicts_each_fit_case_from_the_others() {
+    let mut data = dataset();
+    data.starts = 1;
+    data.max_iters = 40;
+    let keys = vec![FreeKey {
+        key: "model.gain_per_mgl".into(),
+        lo: 1.0,
+        hi: 2.5,
+        prior: Some((1.44, 0.3)),
+    }];
+    let cv = upright::calibration::cross_validate(&data, &keys, |_, _| {}).unwrap();
+    let fit_names: Vec<&str> = data
+        .cases
+        .iter()
+        .filter(|c| c.role == Role::Fit)
+        .map(|c| c.name.as_str())
+        .collect();
+    assert_eq!(
+        cv.iter().map(|p| p.name.as_str()).collect::<Vec<_>>(),
+        fit_names
+    );
+    assert!(cv.iter().all(|p| p.z.is_finite()));
+}

@@ -143,3 +143,81 @@ fn the_calibrated_benchmark_case_is_balanced() {
     assert_eq!(r.outcome, upright::Outcome::Balanced);
     assert_eq!(r.end_s, 5.0);
 }
+
+/// The quiet-stance passenger under a constant floor acceleration, no criteria.
+fn steady(accel_mps2: f64) -> Scenario {
+    let mut s = Scenario::of_model(
+        &upright::HumanModel::quiet_stance(),
+        upright::Passenger::male_50th(),
+        Profile::Step(upright::Step {
+            onset_s: 0.0,
+            accel_mps2,
+            duration_s: None,
+        }),
+    );
+    s.criteria = Criteria::new(&[]);
+    s.duration_s = 30.0;
+    s.ankle.max_plantarflexion_nm = None;
+    s.ankle.max_dorsiflexion_nm = None;
+    s
+}
+
+/// Perturbation-dependent gain (Kim, Atkeson & Park 2012): with K_a·(1 + c·|e|) the
+/// settled lean solves M·g·L·sin θ − M·L·a_b·cos θ = K·θ + K_a·(1 + c·|θ|)·θ exactly,
+/// and a growing gain leans less than a constant one.
+#[test]
+fn a_growing_gain_settles_at_its_own_equilibrium() {
+    let a_b = -0.6;
+    let mut settled = Vec::new();
+    for c in [0.0, 5.0] {
+        let mut s = steady(a_b);
+        let Controller::DelayedPd(pd) = &mut s.controller else {
+            panic!()
+        };
+        pd.gain_growth_per_rad = c;
+        let (ka, k) = (pd.gain_nm_per_rad, s.ankle.passive_stiffness_nm_per_rad);
+        let body = upright::dynamics::Body::of(&s.passenger);
+        let mut th: f64 = 0.0;
+        for _ in 0..80 {
+            let f = body.mgl_nm * th.sin()
+                - body.ml_kgm * a_b * th.cos()
+                - k * th
+                - ka * (1.0 + c * th.abs()) * th;
+            let df = body.mgl_nm * th.cos() + body.ml_kgm * a_b * th.sin()
+                - k
+                - ka * (1.0 + 2.0 * c * th.abs());
+            th -= f / df;
+        }
+        let tr = run(&s).trajectory.unwrap();
+        let last = *tr.theta_rad.last().unwrap();
+        assert!(
+            (last - th).abs() < 1e-9,
+            "c = {c}: settled {last}, exact {th}"
+        );
+        settled.push(last.abs());
+    }
+    assert!(settled[1] < settled[0], "{settled:?}");
+}
+
+/// Acceleration feedback (Welch & Ting 2009) acts on θ̈(t−d), which is zero in a
+/// steady lean: it changes the transient, never the equilibrium.
+#[test]
+fn acceleration_feedback_leaves_the_equilibrium_alone() {
+    let plain = run(&steady(-0.6)).trajectory.unwrap();
+    let mut s = steady(-0.6);
+    let Controller::DelayedPd(pd) = &mut s.controller else {
+        panic!()
+    };
+    pd.accel_gain_nms2_per_rad = 0.05 * upright::dynamics::Body::of(&s.passenger).mgl_nm;
+    let with = run(&s).trajectory.unwrap();
+    let (a, b) = (
+        *plain.theta_rad.last().unwrap(),
+        *with.theta_rad.last().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+    let early = |tr: &upright::Trajectory| tr.theta_rad[60];
+    assert!(
+        (early(&plain) - early(&with)).abs() > 1e-6,
+        "the transient changes"
+    );
+}
