@@ -69,3 +69,24 @@ fn envelope_of_a_modified_preset_equals_that_of_its_trapezoid() {
     assert_eq!(a, b);
     assert_eq!(a.lines().count(), 5, "{a}");
 }
+
+/// A `[population]` table that `population` refuses is refused by `check` and
+/// `simulate` too (they said "ok" and ran).
+#[test]
+fn a_bad_population_table_is_refused_by_every_command() {
+    let dir = temp_dir();
+    let file = dir.path().join("pop.toml");
+    std::fs::write(&file, "[population]\nfacing_backward_shar = 0.3\n").unwrap();
+    for command in ["check", "simulate", "population"] {
+        let e = crate::stderr_of(upright().arg(command).arg(&file), 2);
+        assert!(
+            e.contains("population.facing_backward_shar"),
+            "{command}: {e}"
+        );
+        assert!(e.contains("pop.toml:2"), "{command}: the line: {e}");
+        assert!(
+            e.contains("facing_backward_share"),
+            "{command}: the fix: {e}"
+        );
+    }
+}

@@ -686,6 +686,20 @@ fn resolve(
     top.str("description")?;
     let (passenger, passenger_label) = resolve_passenger(ctx, section(ctx, table, "passenger")?)?;
     let model = resolve_model(section(ctx, table, "model")?)?;
+    // Only `population` and `envelope --population` read [population], but a file is
+    // valid or not whatever the command: `check` and `simulate` refuse a bad one too.
+    if table.contains_key("population") {
+        crate::population::Population::from_scenario_table(table, &model).map_err(|e| {
+            let key = e.key.clone().unwrap_or_else(|| "population".into());
+            let (line, message) = ctx.place(&key, e.message.clone());
+            FileError {
+                file: ctx.file.clone(),
+                line,
+                message,
+                ..e
+            }
+        })?;
+    }
     let ankle = resolve_ankle(section(ctx, table, "ankle")?, &model, &passenger)?;
     let controller = resolve_controller(section(ctx, table, "controller")?, &model, &passenger)?;
     let criteria = resolve_criteria(section(ctx, table, "criteria")?)?;
