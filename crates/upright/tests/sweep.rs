@@ -369,20 +369,18 @@ share = 1
             assert_eq!(x.facing, Facing::Forward);
             assert!((0.1..=0.2).contains(&x.delay_s));
         }
-        let bad = load_str("[population]\ndelay = 0.1\n", None, &[]).unwrap();
-        let e = Population::from_scenario_table(&bad.table, &bad.model)
+        // Loading the file refuses a bad [population] table (whatever the command).
+        let e = load_str("[population]\ndelay = 0.1\n", None, &[])
             .unwrap_err()
             .to_string();
         assert!(e.contains("did you mean `delay_s`"), "{e}");
-        let bad = load_str(
+        let e = load_str(
             "[population]\ndelay_s = { dist = \"normall\", mean = 1, sd = 1 }\n",
             None,
             &[],
         )
-        .unwrap();
-        let e = Population::from_scenario_table(&bad.table, &bad.model)
-            .unwrap_err()
-            .to_string();
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("did you mean \"normal\""), "{e}");
         let mut p = Population::default();
         let e = p.select(&["female-60".into()]).unwrap_err().to_string();
