@@ -299,3 +299,38 @@ fn simulate_sweep_envelope_and_population_agree_on_every_key() {
         );
     }
 }
+
+/// docs/scenario-format.md, the contract, names every key of the loader in its
+/// table's section (`## \`[passenger]\``, or `## Top level`).
+#[test]
+fn the_format_doc_lists_every_key() {
+    let doc = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/scenario-format.md"
+    ))
+    .unwrap();
+    let section = |title: &str| -> String {
+        let start = doc
+            .find(&format!("\n## {title}\n"))
+            .unwrap_or_else(|| panic!("docs/scenario-format.md has no section `## {title}`"));
+        let rest = &doc[start + 1..];
+        let end = rest[3..].find("\n## ").map_or(rest.len(), |e| e + 3);
+        rest[..end].to_string()
+    };
+    for key in all_keys() {
+        match key.split_once('.') {
+            Some((table, leaf)) => {
+                let title = format!("`[{table}]`");
+                assert!(
+                    section(&title).contains(&format!("`{leaf}`")),
+                    "docs/scenario-format.md, section {title}, does not name `{key}`"
+                );
+            }
+            // A top-level value, or a table with its own section.
+            None if section("Top level").contains(&format!("`{key}`")) => {}
+            None => {
+                section(&format!("`[{key}]`"));
+            }
+        }
+    }
+}
