@@ -11,6 +11,7 @@ pub mod limits;
 pub mod numbers;
 pub mod plot;
 pub mod plot_sweep;
+pub mod provenance;
 pub mod signals;
 pub mod summary;
 pub mod trajectory_csv;

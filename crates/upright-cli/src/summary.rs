@@ -48,6 +48,11 @@ pub struct Summary {
     pub duration_s: f64,
     /// Warnings about the input.
     pub warnings: Vec<String>,
+    /// The upright version that ran it.
+    pub upright_version: &'static str,
+    /// The scenario as resolved: every key with the value the run used, the
+    /// profile as its own keys. `upright simulate RUN.json` reruns it.
+    pub resolved_scenario: toml::Table,
 }
 
 /// One criterion in the JSON summary.
@@ -129,6 +134,8 @@ impl Summary {
             time_step_s: s.time_step_s,
             duration_s: s.duration_s,
             warnings: loaded.warnings.clone(),
+            upright_version: crate::provenance::VERSION,
+            resolved_scenario: crate::provenance::resolved_scenario(loaded),
         }
     }
 }

@@ -18,6 +18,7 @@ mod bad_input;
 mod calibrate;
 mod errors;
 mod files;
+mod provenance;
 mod interrupts;
 mod limits;
 mod misleading;

@@ -48,6 +48,11 @@ pub fn load(
         });
     }
     let loaded = match scenario {
+        // A `--json` result: its resolved scenario, rerun (--set applies on top).
+        Some(path) if crate::provenance::is_run_file(path) => {
+            let text = crate::provenance::scenario_of_run_file(path)?;
+            load_str(&text, Some(path), &overrides)?
+        }
         Some(path) => load_file(path, &overrides)?,
         // No file: the built-in default *as a preset*, so `--set profile.name=…`
         // edits the default's profile and `--set preset=NAME` replaces the preset
