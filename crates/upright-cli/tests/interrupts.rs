@@ -69,7 +69,12 @@ fn stops_between_cases(name: &str, status: i32) {
         assert!(l.starts_with(&format!("{i},")), "{csv}");
         assert_eq!(l.split(',').count(), lines[0].split(',').count(), "{csv}");
     }
-    assert_eq!(names(dir.path()), ["o.csv"], "no temporary file");
+    // o.meta.json: the sweep's sidecar, committed with the rows (docs/sweeps.md).
+    assert_eq!(
+        names(dir.path()),
+        ["o.csv", "o.meta.json"],
+        "no temporary file"
+    );
 }
 
 #[test]

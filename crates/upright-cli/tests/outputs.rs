@@ -40,7 +40,11 @@ fn symlinked_output_replaces_the_file_it_points_to_and_keeps_the_link() {
         rows.starts_with("case,") && rows.lines().count() == 4,
         "{rows}"
     );
-    assert_eq!(names(dir.path()), ["link.csv", "real.csv"]);
+    // link.meta.json: the sweep's sidecar (docs/sweeps.md).
+    assert_eq!(
+        names(dir.path()),
+        ["link.csv", "link.meta.json", "real.csv"]
+    );
 }
 
 /// A link to a file that does not exist yet creates that file.
