@@ -7,8 +7,8 @@
 //! a scenario file), the command line, and a run that blows up numerically.
 
 use crate::upright;
-use assert_cmd::Command;
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 /// A temporary directory holding one file.
 struct Fixture {

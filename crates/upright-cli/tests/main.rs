@@ -28,11 +28,12 @@ mod simulate;
 mod streams;
 mod sweeps;
 
-use assert_cmd::Command;
+// std's Command: assert_cmd's added ~10 crates (regex among them) to every test build.
+use std::process::Command;
 
 /// The `upright` binary, run from the workspace root (so `scenarios/` resolves).
 pub fn upright() -> Command {
-    let mut c = Command::cargo_bin("upright").expect("binary builds");
+    let mut c = Command::new(env!("CARGO_BIN_EXE_upright"));
     c.current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
     c
 }
