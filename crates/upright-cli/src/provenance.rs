@@ -1,8 +1,8 @@
 //! Where a result came from: the upright version and the scenario as resolved (every
 //! key with the value the run used, the profile as its own keys:
 //! `upright::scenario_dump`), in `simulate --json` and in the `NAME.meta.json`
-//! sidecar of a sweep's or population's CSV; and a `--json` result read back as its
-//! scenario, so `upright simulate RUN.json` reruns it to the same bits.
+//! sidecar of a sweep's, population's or envelope's CSV; and a `--json` result read
+//! back as its scenario, so `upright simulate RUN.json` reruns it to the same bits.
 
 use crate::error::{CliError, CliResult};
 use anyhow::Context;

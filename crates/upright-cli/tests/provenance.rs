@@ -126,4 +126,20 @@ fn sweep_and_population_csvs_get_a_meta_sidecar() {
     );
     assert_eq!(meta["groups"], serde_json::json!(["female-60+"]));
     assert_eq!(meta["base_scenario"], sim["resolved_scenario"]);
+
+    let csv = dir.path().join("safe.csv");
+    stdout_of(
+        upright()
+            .args(["envelope", "--jerk", "2:4:2", "--output"])
+            .arg(&csv)
+            .args(set),
+        0,
+    );
+    let meta = json(&std::fs::read_to_string(dir.path().join("safe.meta.json")).unwrap());
+    assert_eq!(meta["command"], "envelope");
+    assert_eq!(
+        (&meta["jerk"], &meta["cases"]),
+        (&serde_json::json!("2:4:2"), &serde_json::json!(8))
+    );
+    assert_eq!(meta["base_scenario"], sim["resolved_scenario"]);
 }

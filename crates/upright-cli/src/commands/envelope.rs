@@ -153,6 +153,24 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
             .with_context(|| format!("writing {}", path.display()))?,
         None => out!("{csv}")?,
     }
+    let subjects = match args.population {
+        None => serde_json::json!(null),
+        Some(share) => serde_json::json!({
+            "share": share, "n": args.n, "seed": args.seed, "groups": args.group,
+        }),
+    };
+    crate::provenance::write_meta(
+        args.run.output.as_deref(),
+        &crate::provenance::meta(
+            "envelope",
+            &loaded,
+            points.len() as u64,
+            points.len() as u64,
+            serde_json::json!({
+                "jerk": args.jerk, "max_peak_mps2": args.max_peak, "population": subjects,
+            }),
+        ),
+    )?;
     if let Some(dir) = &args.run.plot {
         let subtitle = format!("largest peak that keeps {who} balanced (bisection to 0.01 m/s²)");
         let written = plot_sweep::write_envelope(dir, &loaded.name, &subtitle, &points)
