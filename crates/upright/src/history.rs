@@ -96,24 +96,35 @@ impl History {
     /// first node 0 (at rest), at or after the last node its left value.
     #[inline]
     pub fn alpha_at(&mut self, t: f64) -> f64 {
-        let nodes = &self.nodes;
-        if t <= nodes[0].t {
+        if t <= self.nodes[0].t {
             return 0.0;
         }
+        let i = self.segment(t);
+        let nodes = &self.nodes;
+        if i == nodes.len() - 1 {
+            return nodes[i].alpha_left;
+        }
+        let (a, b) = (&nodes[i], &nodes[i + 1]);
+        let s = (t - a.t) / (b.t - a.t);
+        a.alpha_right + s * (b.alpha_left - a.alpha_right)
+    }
+
+    /// The index of the node at or before `t` (> the first node's time), searched from
+    /// the last query's: queries move forward in time, a step at a time.
+    #[inline]
+    fn segment(&mut self, t: f64) -> usize {
+        let nodes = &self.nodes;
         let last = nodes.len() - 1;
         let mut i = self.hint.min(last);
         while i < last && nodes[i + 1].t <= t {
             i += 1;
         }
+        // t > nodes[0].t, so this stops at 0 at the latest.
         while nodes[i].t > t {
             i -= 1;
         }
-        if i == last {
-            return nodes[last].alpha_left;
-        }
-        let (a, b) = (&nodes[i], &nodes[i + 1]);
-        let s = (t - a.t) / (b.t - a.t);
-        a.alpha_right + s * (b.alpha_left - a.alpha_right)
+        self.hint = i;
+        i
     }
 
     /// θ and ω at time `t`. Before the first node the first node's state is held
@@ -126,17 +137,9 @@ impl History {
         if t <= first.t {
             return (first.theta, first.omega);
         }
+        let i = self.segment(t);
+        let nodes = &self.nodes;
         let last = nodes.len() - 1;
-        let mut i = self.hint.min(last);
-        // Queries move forward in time, a step at a time: try forward first.
-        while i < last && nodes[i + 1].t <= t {
-            i += 1;
-        }
-        // t > nodes[0].t, so this stops at 0 at the latest.
-        while nodes[i].t > t {
-            i -= 1;
-        }
-        self.hint = i;
         if i == last {
             let n = &nodes[last];
             return (n.theta, n.omega);
