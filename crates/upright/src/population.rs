@@ -743,8 +743,9 @@ impl Person {
             toe_m: crate::ankle::TOE_SHARE_OF_FOOT * foot,
             heel_m: (1.0 - crate::ankle::TOE_SHARE_OF_FOOT) * foot,
         };
-        // The base's delayed-PD onset, lean, gain growth and activation carry over;
-        // gains and delay are the passenger's own.
+        // The base's delayed-PD onset, lean, gain growth and activation carry over,
+        // and its acceleration gain as a multiple of its passenger's M·g·L; gains
+        // and delay are the passenger's own.
         let shared = match &base.controller {
             Controller::DelayedPd(pd) => pd.clone(),
             _ => DelayedPd::of_model(&HumanModel::quiet_stance(), &passenger),
@@ -756,6 +757,7 @@ impl Person {
                 gain_nm_per_rad: self.gain_per_mgl * mgl,
                 damping_nms_per_rad: self.damping_per_mgl_s * mgl,
                 delay_s: self.delay_s,
+                accel_gain_nms2_per_rad: shared.accel_gain_nms2_per_rad / base_mgl * mgl,
                 ..shared
             }),
             time_step_s: if self.delay_s > 0.0 {
