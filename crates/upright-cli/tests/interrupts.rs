@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
-/// Four balanced cases of 5000 s (10⁶ steps, about 2 s each) on one thread.
+/// Four balanced cases of 50,000 s (10⁷ steps, about 2 s each) on one thread.
 fn slow_sweep(output: &Path) -> Child {
     upright_process()
         .args([
@@ -18,7 +18,7 @@ fn slow_sweep(output: &Path) -> Child {
             "--vary",
             "profile.peak_mps2=-0.1:-0.2:4",
             "--set",
-            "duration_s=5000",
+            "duration_s=50000",
             "--output",
         ])
         .arg(output)

@@ -54,6 +54,9 @@ pub fn interpolate(a: &Node, b: &Node, t: f64) -> (f64, f64) {
     )
 }
 
+/// Nodes [`History::forget_before`] drops at a time, at least.
+pub const FORGET_BATCH: usize = 4096;
+
 /// The stored past.
 #[derive(Debug, Clone, Default)]
 pub struct History {
@@ -61,6 +64,8 @@ pub struct History {
     /// Index of the node at or before the last query: queries move forward in time,
     /// so the search starts here.
     hint: usize,
+    /// Keep every node (for tests that compare with forgetting).
+    pub(crate) keep_all: bool,
 }
 
 impl History {
@@ -77,6 +82,22 @@ impl History {
             prev.inv_h = 1.0 / (node.t - prev.t);
         }
         self.nodes.push(node);
+    }
+
+    /// Forgets the nodes no query can reach any more: every node before the one at or
+    /// before `t`, which stays, so a query at `t` or later reads the same values. Done
+    /// only once at least [`FORGET_BATCH`] nodes can go, so the cost per step is
+    /// constant and memory is bounded by the delay, not the run length.
+    pub fn forget_before(&mut self, t: f64) {
+        if self.keep_all || self.nodes.len() < 2 * FORGET_BATCH {
+            return;
+        }
+        // The first node that must stay: the last one at or before t.
+        let keep = self.nodes.partition_point(|n| n.t <= t).saturating_sub(1);
+        if keep >= FORGET_BATCH {
+            self.nodes.drain(..keep);
+            self.hint = self.hint.saturating_sub(keep);
+        }
     }
 
     /// The last node.

@@ -467,6 +467,7 @@ pub fn simulate_in(
 
     let history = &mut ws.history;
     history.clear();
+    let max_delay_s = s.controller.delay_s();
     let traj = &mut ws.trajectory;
     traj.clear();
 
@@ -562,6 +563,12 @@ pub fn simulate_in(
         );
         // A run stops when |θ| reaches 90°, so one step past 180° (or a non-finite
         // state or torque) is the integrator failing, not the passenger falling.
+        // A state that has decayed below the smallest normal number is flushed to 0:
+        // subnormal arithmetic is 40× slower here, and such a state is at rest to
+        // 1e-308 rad (docs/model.md, "Numerical method").
+        let flush = |v: f64| if v.abs() < f64::MIN_POSITIVE { 0.0 } else { v };
+        let (th1, om1) = (flush(th1), flush(om1));
+        let inner1 = inner1.map(flush);
         let obs_left = model.observe(t1, Side::Left, th1, om1, &inner1, history);
         let sane = th1.abs() <= std::f64::consts::PI
             && om1.is_finite()
@@ -585,6 +592,8 @@ pub fn simulate_in(
             inv_h: 0.0,
         };
         history.push(end);
+        // The delayed queries of later steps reach back to t − d at the earliest.
+        history.forget_before(t - max_delay_s);
         // The internal state between the step's ends, for locating crossings: cubic
         // Hermite from its values and rates at both ends, like θ and ω.
         let (t0, x0, dx0, dx1) = (t, inner, obs.inner_rate, obs_left.inner_rate);
@@ -778,4 +787,39 @@ pub fn simulate_in(
         end_reason,
         trajectory: options.record_trajectory.then(|| traj.clone()),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The delay line's memory is bounded by the delay, not by the run length, and
+    /// forgetting never drops a node a delayed query reads: a 500 s run whose pulse
+    /// starts at 200 s (long after the first nodes were forgotten) keeps fewer than
+    /// two batches of nodes and gives the same result, to the bit, as the same run
+    /// that keeps every node.
+    #[test]
+    fn the_delay_line_forgets_what_no_query_reaches() {
+        let mut s = crate::reference::calibrated_balanced();
+        s.duration_s = 500.0;
+        if let crate::Profile::Trapezoid(t) = &mut s.profile {
+            t.onset_s = 200.0;
+        }
+        let mut ws = Workspace::default();
+        let forgetting = simulate_in(&mut ws, &s, &RunOptions::default()).unwrap();
+        assert!(
+            ws.history.nodes().len() < 2 * crate::history::FORGET_BATCH,
+            "{} nodes kept",
+            ws.history.nodes().len()
+        );
+        let mut all = Workspace::default();
+        all.history.keep_all = true;
+        let kept = simulate_in(&mut all, &s, &RunOptions::default()).unwrap();
+        assert!(all.history.nodes().len() > 100_000);
+        assert_eq!(forgetting, kept);
+        assert!(
+            forgetting.peaks.theta_rad.max.value > 1e-3,
+            "the pulse moved the body"
+        );
+    }
 }
