@@ -5,9 +5,11 @@
 pub mod out;
 pub mod args;
 pub mod atomic;
+pub mod batch;
 pub mod commands;
 pub mod error;
 pub mod limits;
+pub mod load;
 pub mod numbers;
 pub mod plot;
 pub mod plot_sweep;

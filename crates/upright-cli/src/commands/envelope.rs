@@ -4,9 +4,10 @@
 
 use crate::args::EnvelopeArgs;
 use crate::atomic::write_atomic;
-use crate::commands::population::load_population;
-use crate::commands::sweep::{load_base, num, pool};
+use crate::batch::{load_base, pool};
 use crate::error::{CliError, CliResult};
+use crate::load::load_population;
+use crate::numbers::num;
 use crate::plot_sweep;
 use anyhow::Context;
 use std::time::Instant;

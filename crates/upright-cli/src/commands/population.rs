@@ -1,16 +1,18 @@
 //! `upright population`: Monte-Carlo passengers, one row each, and a summary of
 //! who loses balance by group (share with a 95 % Wilson interval, foot-off
-//! quantiles). Rows stream like `upright sweep`'s (see commands/sweep.rs).
+//! quantiles). Rows stream like `upright sweep`'s (crate::batch).
 
 use crate::args::PopulationArgs;
 use crate::atomic::write_atomic;
-use crate::commands::sweep::{
-    exit_if_interrupted, field, load_base, num, outcome_fields, pool, stream_rows, Tally,
+use crate::batch::{
+    exit_if_interrupted, field, load_base, outcome_fields, pool, stream_rows, Tally,
     OUTCOME_COLUMNS,
 };
 use crate::error::{CliError, CliResult};
+use crate::load::load_population;
+use crate::numbers::num;
 use anyhow::Context;
-use upright::population::{GroupSummary, Population, Summary, QUANTILES};
+use upright::population::{GroupSummary, Summary, QUANTILES};
 use upright::sweep::run_case;
 
 /// The summary as CSV.
@@ -68,17 +70,6 @@ pub fn summary_text(lines: &[GroupSummary]) -> String {
         ));
     }
     out
-}
-
-/// Loads the population of the scenario (its [population] table or the defaults),
-/// restricted to `--group`.
-pub(crate) fn load_population(
-    loaded: &upright::scenario_file::LoadedScenario,
-    groups: &[String],
-) -> CliResult<Population> {
-    let mut p = Population::from_scenario_table(&loaded.table, &loaded.model)?;
-    p.select(groups)?;
-    Ok(p)
 }
 
 /// Runs the command.

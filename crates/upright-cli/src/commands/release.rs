@@ -9,11 +9,11 @@ use upright::scenario_file::load_str;
 /// Runs the command.
 pub fn run(args: &ReleaseArgs) -> CliResult {
     let loaded = match &args.scenario {
-        Some(path) => super::simulate::load(Some(path), &args.set, None)?,
+        Some(path) => crate::load::load(Some(path), &args.set, None)?,
         None => load_str(
             "preset = \"lean-release\"\n",
             None,
-            &super::simulate::parse_overrides(&args.set)?,
+            &crate::load::parse_overrides(&args.set)?,
         )?,
     };
     let s = &loaded.scenario;

@@ -1,85 +1,13 @@
 //! `upright simulate`.
 
 use crate::args::SimulateArgs;
-use crate::error::{CliError, CliResult};
-use crate::numbers::num;
+use crate::error::CliResult;
+use crate::load::load;
 use crate::plot::{write_figures, FigureInput};
 use crate::summary::{human, Summary};
 use crate::trajectory_csv::write_trajectory_csv;
 use anyhow::Context;
-use upright::scenario_file::{load_file, load_str, LoadedScenario, Override};
 use upright::{simulate, RunOptions, StopRule};
-
-/// Parses `--set` values.
-pub fn parse_overrides(set: &[String]) -> CliResult<Vec<Override>> {
-    set.iter()
-        .map(|s| Override::parse(s).map_err(|e| CliError::Input(format!("--set {s}: {e}"))))
-        .collect()
-}
-
-/// Loads the scenario named on the command line (or the built-in default), with
-/// `--set` overrides and `--profile-csv`.
-pub fn load(
-    scenario: Option<&std::path::Path>,
-    set: &[String],
-    profile_csv: Option<&std::path::Path>,
-) -> CliResult<LoadedScenario> {
-    let mut overrides = parse_overrides(set)?;
-    if let Some(csv) = profile_csv {
-        // The log replaces the whole [profile]: a `--set profile.…` would be lost.
-        if let Some((o, text)) = overrides
-            .iter()
-            .zip(set)
-            .find(|(o, _)| o.key == "profile" || o.key.starts_with("profile."))
-        {
-            return Err(CliError::Input(format!(
-                "--set {text}: has no effect with --profile-csv {}, which replaces the whole profile with the log\n  fix: drop the --set {}, or drop --profile-csv",
-                csv.display(),
-                o.key
-            )));
-        }
-        let abs = std::path::absolute(csv).unwrap_or_else(|_| csv.to_path_buf());
-        let mut t = toml::Table::new();
-        t.insert("kind".into(), "samples".into());
-        t.insert("csv".into(), abs.display().to_string().into());
-        overrides.push(Override {
-            key: "profile".into(),
-            value: toml::Value::Table(t),
-        });
-    }
-    let loaded = match scenario {
-        // A `--json` result: its resolved scenario, rerun (--set applies on top).
-        Some(path) if crate::provenance::is_run_file(path) => {
-            let text = crate::provenance::scenario_of_run_file(path)?;
-            load_str(&text, Some(path), &overrides)?
-        }
-        Some(path) => load_file(path, &overrides)?,
-        // No file: the built-in default *as a preset*, so `--set profile.name=…`
-        // edits the default's profile and `--set preset=NAME` replaces the preset
-        // (instead of having the default's keys laid over it).
-        None => load_str("preset = \"default\"\n", None, &overrides)?,
-    };
-    check_log_overlaps_the_run(&loaded)?;
-    Ok(loaded)
-}
-
-/// Refuses a sampled profile that starts after the run ends: the run would see no
-/// acceleration at all (an epoch-millisecond log with a short `duration_s` did,
-/// silently, and kept balance).
-fn check_log_overlaps_the_run(loaded: &LoadedScenario) -> CliResult {
-    let s = &loaded.scenario;
-    if let upright::Profile::Samples(p) = &s.profile {
-        let first = p.time_s[0];
-        if first >= s.duration_s {
-            return Err(CliError::Input(format!(
-                "profile: the samples start at t = {} s, at or after the end of the run (duration_s = {} s): the run would see no acceleration at all\n  fix: count the times from the start of the run (for timestamps such as epoch milliseconds, subtract the first one), or raise duration_s",
-                num(first),
-                num(s.duration_s)
-            )));
-        }
-    }
-    Ok(())
-}
 
 /// Runs the command.
 pub fn run(args: &SimulateArgs) -> CliResult {

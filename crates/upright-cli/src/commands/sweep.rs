@@ -1,5 +1,5 @@
-//! `upright sweep`, and the machinery the sweep commands share: the thread pool,
-//! streaming rows in case order, the progress bar and Ctrl-C.
+//! `upright sweep`: a full grid over scenario keys, one CSV row per case (the shared
+//! batch machinery is in crate::batch).
 //!
 //! Output: with `--output FILE` the rows are written to a temporary file beside it
 //! and renamed over it at the end (crate::atomic), so FILE is never half-written:
@@ -9,170 +9,19 @@
 //! and only whole lines are written. Memory stays flat: one chunk of formatted rows
 //! at a time, no trajectories.
 
-use crate::args::{RunArgs, SweepArgs};
-use crate::atomic::write_atomic_with;
-use crate::commands::simulate::{load, parse_overrides};
-use crate::error::{CliError, CliResult};
-use crate::plot_sweep;
-use crate::signals;
-use anyhow::Context;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::{IsTerminal, Write};
-use std::path::Path;
-use std::time::Instant;
-use toml::Value;
-use upright::sweep::{
-    read_peer_cases, run_case, run_chunked_in, Axis, CaseError, CaseResult, Sweep, CHUNK_CASES,
+use crate::args::SweepArgs;
+use crate::batch::{
+    check_outputs, exit_if_interrupted, field, load_base, outcome_fields, pool, stream_rows, Tally,
+    OUTCOME_COLUMNS,
 };
+use crate::error::{CliError, CliResult};
+use crate::numbers::num;
+use crate::plot_sweep;
+use anyhow::Context;
+use std::path::Path;
+use toml::Value;
+use upright::sweep::{read_peer_cases, run_case, Axis, Sweep};
 use upright::Workspace;
-
-/// The rayon pool for `--threads` (all cores by default).
-pub(crate) fn pool(threads: Option<u16>) -> CliResult<rayon::ThreadPool> {
-    crate::limits::check_threads(threads)?;
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.map_or(0, usize::from))
-        .build()
-        .map_err(|e| CliError::Other(anyhow::anyhow!("cannot start the worker threads: {e}")))
-}
-
-/// A progress bar on stderr when it is a terminal; hidden otherwise.
-pub(crate) fn progress(n: u64, what: &str) -> ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::with_draw_target(Some(n), ProgressDrawTarget::stderr());
-    bar.set_style(
-        ProgressStyle::with_template(&format!(
-            "{what} {{bar:40}} {{human_pos}}/{{human_len}} {{per_sec}} ETA {{eta}}"
-        ))
-        .expect("valid template"),
-    );
-    bar
-}
-
-/// How a streamed run ended.
-pub(crate) struct Streamed {
-    /// Cases written.
-    pub done: u64,
-    /// Stopped early by this signal (Ctrl-C or SIGTERM).
-    pub interrupted: Option<i32>,
-    /// Wall time of the run \[s\].
-    pub seconds: f64,
-}
-
-/// Evaluates cases `0..n` on `pool` and streams `header` and one CSV line per
-/// case (in case order) to `output` or stdout. `eval` returns the line (with its
-/// newline) and a value handed to `on_row`, in order, for summaries and figures.
-///
-/// Ctrl-C and SIGTERM are checked before every case (crate::signals): the cases in
-/// flight finish, no new one starts, and the output holds every row before the
-/// first case that did not run.
-pub(crate) fn stream_rows<T: Send>(
-    pool: &rayon::ThreadPool,
-    n: u64,
-    output: Option<&Path>,
-    header: &str,
-    what: &str,
-    eval: impl Fn(&mut Workspace, u64) -> (String, T) + Sync + Send,
-    mut on_row: impl FnMut(u64, T),
-) -> CliResult<Streamed> {
-    let _graceful = signals::Graceful::enter();
-    let bar = progress(n, what);
-    let started = Instant::now();
-    let mut interrupted = None;
-    let eval_or_stop = |ws: &mut Workspace, i: u64| {
-        if signals::received().is_some() {
-            None
-        } else {
-            Some(eval(ws, i))
-        }
-    };
-    let mut write_all = |w: &mut dyn Write| -> anyhow::Result<u64> {
-        w.write_all(header.as_bytes())?;
-        let mut io_error = None;
-        let mut done = 0;
-        run_chunked_in(Some(pool), n, CHUNK_CASES, eval_or_stop, |_start, rows| {
-            let mut buf = String::with_capacity(rows.len() * 96);
-            let mut stopped = false;
-            for (line, value) in rows.into_iter().map_while(|row| {
-                row.or_else(|| {
-                    stopped = true;
-                    None
-                })
-            }) {
-                buf.push_str(&line);
-                on_row(done, value);
-                done += 1;
-            }
-            if let Err(e) = w.write_all(buf.as_bytes()) {
-                io_error = Some(e);
-                return false;
-            }
-            bar.set_position(done);
-            if stopped || signals::received().is_some() {
-                interrupted = signals::received();
-                return false;
-            }
-            true
-        });
-        if let Some(e) = io_error {
-            return Err(e.into());
-        }
-        w.flush()?;
-        Ok(done)
-    };
-    let done = match output {
-        Some(path) => {
-            let mut done = 0;
-            write_atomic_with(path, |f| {
-                let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
-                done = write_all(&mut w)?;
-                Ok(())
-            })
-            .with_context(|| format!("writing {}", path.display()))?;
-            done
-        }
-        None => {
-            let stdout = std::io::stdout();
-            let mut w = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
-            match write_all(&mut w) {
-                Ok(d) => d,
-                // A closed pipe (`| head`) is the reader's choice, not a failure
-                // (crate::out); anything else (a full disk) is.
-                Err(e) => match e.downcast::<std::io::Error>() {
-                    Ok(io) => {
-                        crate::out::stdout_error(io)?;
-                        0
-                    }
-                    Err(e) => return Err(e.context("writing to stdout").into()),
-                },
-            }
-        }
-    };
-    bar.finish_and_clear();
-    Ok(Streamed {
-        done,
-        interrupted,
-        seconds: started.elapsed().as_secs_f64(),
-    })
-}
-
-/// After Ctrl-C or SIGTERM: put the truncated outputs in place, say what was kept,
-/// and exit with status 128 + the signal (130 for Ctrl-C, 143 for SIGTERM).
-pub(crate) fn exit_if_interrupted(s: &Streamed, n: u64, output: Option<&Path>) -> CliResult {
-    if let Some(signal) = s.interrupted {
-        crate::atomic::commit()?;
-        let place = output.map_or("stdout".to_string(), |p| p.display().to_string());
-        errln!(
-            "interrupted: {place} holds the first {} of {n} cases (whole rows, a valid CSV)",
-            s.done
-        );
-        std::process::exit(128 + signal);
-    }
-    Ok(())
-}
-
-pub(crate) use crate::numbers::num;
 
 /// A `--vary` value as CSV text.
 fn value_text(v: &Value) -> String {
@@ -181,95 +30,6 @@ fn value_text(v: &Value) -> String {
         Value::Integer(i) => i.to_string(),
         Value::String(s) => s.clone(),
         other => other.to_string(),
-    }
-}
-
-/// Quotes a CSV field when it needs it.
-pub(crate) fn field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// The outcome columns of every sweep-like row.
-pub(crate) const OUTCOME_COLUMNS: &str = "outcome,foot_off_s,criterion,direction,end_reason,\
-theta_min_rad,theta_max_rad,ankle_torque_min_nm,ankle_torque_max_nm,\
-torque_demand_min_nm,torque_demand_max_nm,cop_min_m,cop_max_m,xcom_min_m,xcom_max_m,error";
-
-/// The outcome columns of one case (no leading comma, no newline).
-pub(crate) fn outcome_fields(r: &Result<CaseResult, CaseError>) -> String {
-    match r {
-        Err(e) => format!("invalid,,,,,,,,,,,,,,,{}", field(e)),
-        Ok(c) => {
-            // A fall no enabled criterion caught is a loss with an empty criterion.
-            let (time_s, crit, dir) = c.outcome.parts();
-            let outcome = if time_s.is_some() {
-                "lost-balance"
-            } else {
-                "balanced"
-            };
-            let (t, crit, dir) = (
-                time_s.map(num).unwrap_or_default(),
-                crit.unwrap_or(""),
-                dir.unwrap_or(""),
-            );
-            let p = &c.peaks;
-            let end = serde_json::to_value(c.end_reason)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default();
-            format!(
-                "{outcome},{t},{crit},{dir},{end},{},{},{},{},{},{},{},{},{},{},",
-                num(p.theta_rad.min.value),
-                num(p.theta_rad.max.value),
-                num(p.ankle_torque_nm.min.value),
-                num(p.ankle_torque_nm.max.value),
-                num(p.torque_demand_nm.min.value),
-                num(p.torque_demand_nm.max.value),
-                num(p.cop_m.min.value),
-                num(p.cop_m.max.value),
-                num(p.xcom_m.min.value),
-                num(p.xcom_m.max.value),
-            )
-        }
-    }
-}
-
-/// Counts of a run, for the closing line on stderr.
-#[derive(Default)]
-pub(crate) struct Tally {
-    pub lost: u64,
-    pub balanced: u64,
-    pub invalid: u64,
-    pub first_invalid: Option<(u64, String)>,
-}
-
-impl Tally {
-    pub fn add(&mut self, case: u64, r: &Result<CaseResult, CaseError>) {
-        match r {
-            Ok(c) if c.foot_off_s().is_some() => self.lost += 1,
-            Ok(_) => self.balanced += 1,
-            Err(e) => {
-                self.invalid += 1;
-                self.first_invalid.get_or_insert((case, e.clone()));
-            }
-        }
-    }
-
-    pub fn report(&self, what: &str, s: &Streamed, threads: usize) {
-        let rate = s.done as f64 / s.seconds.max(1e-9);
-        errln!(
-            "{what}: {} cases ({} lost balance, {} balanced, {} invalid) in {:.3} s, {:.0} cases/s on {threads} threads",
-            s.done, self.lost, self.balanced, self.invalid, s.seconds, rate
-        );
-        if let Some((case, e)) = &self.first_invalid {
-            errln!(
-                "warning: case {case} (and {} more) could not be simulated: {e}",
-                self.invalid - 1
-            );
-        }
     }
 }
 
@@ -283,31 +43,6 @@ pub fn parse_axes(vary: &[String]) -> CliResult<Vec<Axis>> {
     vary.iter()
         .map(|v| Axis::parse(v).map_err(CliError::from))
         .collect()
-}
-
-/// Loads the base scenario of a sweep-like command.
-pub(crate) fn load_base(
-    scenario: Option<&Path>,
-    run: &RunArgs,
-) -> CliResult<upright::scenario_file::LoadedScenario> {
-    parse_overrides(&run.set)?;
-    let loaded = load(scenario, &run.set, None)?;
-    for w in &loaded.warnings {
-        errln!("warning: {w}");
-    }
-    check_outputs(run)?;
-    Ok(loaded)
-}
-
-/// Checks `--output` and `--plot` before any case runs (crate::atomic).
-pub(crate) fn check_outputs(run: &RunArgs) -> CliResult {
-    if let Some(path) = &run.output {
-        crate::atomic::check_file("--output", path)?;
-    }
-    if let Some(dir) = &run.plot {
-        crate::atomic::check_dir("--plot", dir)?;
-    }
-    Ok(())
 }
 
 /// Runs the command.
