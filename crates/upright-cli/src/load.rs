@@ -78,7 +78,7 @@ fn check_log_overlaps_the_run(loaded: &LoadedScenario) -> CliResult {
     Ok(())
 }
 
-/// Loads the population of the scenario (its [population] table or the defaults),
+/// Loads the population of the scenario (its `[population]` table or the defaults),
 /// restricted to `--group`.
 pub fn load_population(loaded: &LoadedScenario, groups: &[String]) -> CliResult<Population> {
     let mut p = Population::from_scenario_table(&loaded.table, &loaded.model)?;
