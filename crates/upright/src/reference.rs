@@ -196,15 +196,21 @@ pub fn delayed_pd_braking() -> Scenario {
 /// gentle braking (−0.4 m/s², 2 m/s³) that the passenger withstands, so the whole
 /// 5 s is simulated with all four criteria checked at every step.
 pub fn delayed_pd_balanced() -> Scenario {
+    gentle_braking(&HumanModel::quiet_stance(), -0.4)
+}
+
+/// 5 s of the default passenger with `model` in gentle braking (2 m/s³ to `peak_mps2`,
+/// held 2 s from 0.5 s), all four criteria checked at every step.
+fn gentle_braking(model: &HumanModel, peak_mps2: f64) -> Scenario {
     let profile = Profile::Trapezoid(Trapezoid {
         onset_s: 0.5,
         jerk_mps3: 2.0,
-        peak_mps2: -0.4,
+        peak_mps2,
         hold_s: 2.0,
     });
     let mut s = Scenario {
         duration_s: 5.0,
-        ..Scenario::of_model(&HumanModel::quiet_stance(), Passenger::male_50th(), profile)
+        ..Scenario::of_model(model, Passenger::male_50th(), profile)
     };
     s.criteria = Criteria::new(&crate::criteria::ALL_CRITERIA);
     s
@@ -224,16 +230,5 @@ pub fn delayed_pd_smooth() -> Scenario {
 /// default (calibrated) model, activation dynamics included, in gentle braking
 /// (−0.2 m/s², 2 m/s³) that it withstands, all four criteria checked at every step.
 pub fn calibrated_balanced() -> Scenario {
-    let profile = Profile::Trapezoid(Trapezoid {
-        onset_s: 0.5,
-        jerk_mps3: 2.0,
-        peak_mps2: -0.2,
-        hold_s: 2.0,
-    });
-    let mut s = Scenario {
-        duration_s: 5.0,
-        ..Scenario::of_model(&HumanModel::calibrated(), Passenger::male_50th(), profile)
-    };
-    s.criteria = Criteria::new(&crate::criteria::ALL_CRITERIA);
-    s
+    gentle_braking(&HumanModel::calibrated(), -0.2)
 }
