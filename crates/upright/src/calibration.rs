@@ -253,11 +253,12 @@ fn predict_cached(
                 Observable::PeakTorqueNm => r.peak_torque_nm,
                 _ => r.peak_torque_rate_nmps,
             };
-            // No recovery at all leaves no onset: as late as the run.
-            let p = if predicted.is_finite() {
-                predicted
-            } else {
+            // An active torque that never passes the threshold has no onset: as late
+            // as the run (a time, so only for the onset).
+            let p = if case.observable == Observable::TorqueOnsetS && !predicted.is_finite() {
                 s.duration_s
+            } else {
+                predicted
             };
             z = (p - case.value) / case.sd;
         }
@@ -283,6 +284,10 @@ pub enum CalibrationError {
     /// A case could not be simulated.
     #[error("{0}")]
     Simulation(#[from] SimulationError),
+    /// A lean-and-release case could not be evaluated (no lean recovers, or the
+    /// scenario is not a release test).
+    #[error("{0}")]
+    Release(#[from] crate::release::ReleaseError),
     /// The optimiser failed.
     #[error("the optimiser failed: {0}")]
     Optimiser(String),

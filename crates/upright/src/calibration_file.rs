@@ -220,7 +220,16 @@ pub fn parse_dataset(text: &str, path: &Path) -> Result<Dataset, FileError> {
                     ))
                 }
             };
-            (v, number(c.get("sd")).unwrap_or(OUTCOME_MARGIN_SD))
+            let sd = number(c.get("sd")).unwrap_or(OUTCOME_MARGIN_SD);
+            if !(sd > 0.0 && sd.is_finite()) {
+                return Err(err(
+                    path,
+                    &format!("{place}.sd"),
+                    format!("{sd} is not an SD"),
+                    "give an sd > 0 (a share of the limit, e.g. 0.1), or omit it",
+                ));
+            }
+            (v, sd)
         } else {
             let v = number(c.get("value"));
             let sd = number(c.get("sd"));

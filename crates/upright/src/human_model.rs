@@ -161,8 +161,8 @@ pub struct CalibratedFit {
 
 /// The shipped fit (regenerate with `upright calibrate data/calibration/default.toml`).
 pub const CALIBRATED_FIT: CalibratedFit = CalibratedFit {
-    gain_per_mgl: 1.5573529418383483,
-    damping_per_mgl_s: 0.6162982151820147,
-    delay_s: 0.08534330571698086,
-    activation_radps: 16.173469889418627,
+    gain_per_mgl: 1.521526326752233,
+    damping_per_mgl_s: 0.5603032904613765,
+    delay_s: 0.08213063255960892,
+    activation_radps: 15.72038220021376,
 };

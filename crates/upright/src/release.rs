@@ -62,8 +62,36 @@ pub fn recovers(
     ))
 }
 
-/// Runs the protocol on `base` (whose `initial.theta_rad` is replaced).
-pub fn lean_release(base: &Scenario) -> Result<ReleaseReport, SimulationError> {
+/// Why the protocol cannot run on a scenario.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReleaseError {
+    /// The scenario is not a lean-and-release test.
+    #[error("{0}")]
+    NotARelease(String),
+    /// No lean between upright and the static limit recovers.
+    #[error("no lean between 0 and the static limit ({limit_deg:.2}°) recovers\n  fix: check the baseline torque initial.ankle_torque_nm and the model")]
+    NeverRecovers {
+        /// The static limit \[deg\].
+        limit_deg: f64,
+    },
+    /// A run failed.
+    #[error("{0}")]
+    Simulation(#[from] SimulationError),
+}
+
+/// Runs the protocol on `base` (whose `initial.theta_rad` is replaced). `base` must
+/// be a held start (`initial.ankle_torque_nm`) with no vehicle motion.
+pub fn lean_release(base: &Scenario) -> Result<ReleaseReport, ReleaseError> {
+    if base.initial.ankle_torque_nm.is_none() {
+        return Err(ReleaseError::NotARelease(
+            "initial.ankle_torque_nm: not set, so this is not a lean-and-release scenario\n  fix: start from preset = \"lean-release\" (or set initial.ankle_torque_nm, the tethered baseline torque)".into(),
+        ));
+    }
+    if base.profile.start_s().is_some() {
+        return Err(ReleaseError::NotARelease(
+            "profile: the vehicle moves, and a lean-and-release test has no vehicle motion\n  fix: start from preset = \"lean-release\", or give a zero profile".into(),
+        ));
+    }
     let mut ws = Workspace::default();
     let static_limit = static_lean_limit_rad(base);
     // Scan down from the static limit for the first lean that recovers, then
@@ -72,16 +100,22 @@ pub fn lean_release(base: &Scenario) -> Result<ReleaseReport, SimulationError> {
     // the limit is the largest recoverable lean, approached from above.)
     let (mut lo, mut hi) = (0.0, static_limit);
     let mut lean = static_limit;
+    let mut found = false;
     while lean > 0.0 {
         let below = (lean - LEAN_SCAN_STEP_RAD).max(0.0);
         if recovers(&mut ws, base, below)? {
             (lo, hi) = (below, lean);
+            found = true;
             break;
         }
-        (lo, hi) = (0.0, below);
         lean = below;
     }
-    while hi - lo > LEAN_TOLERANCE_RAD && hi > 0.0 {
+    if !found {
+        return Err(ReleaseError::NeverRecovers {
+            limit_deg: static_limit.to_degrees(),
+        });
+    }
+    while hi - lo > LEAN_TOLERANCE_RAD {
         let mid = 0.5 * (lo + hi);
         if recovers(&mut ws, base, mid)? {
             lo = mid;
@@ -98,12 +132,16 @@ pub fn lean_release(base: &Scenario) -> Result<ReleaseReport, SimulationError> {
     let r = simulate_in(&mut ws, &s, &options)?;
     let tr = r.trajectory.expect("recorded");
     let held = tr.active_torque_nm.first().copied().unwrap_or(0.0);
-    let torque_onset_s = tr
-        .time_s
-        .iter()
-        .zip(&tr.active_torque_nm)
-        .find(|(_, a)| **a > held + TORQUE_ONSET_THRESHOLD_NM)
-        .map_or(f64::NAN, |(t, _)| *t);
+    // The threshold crossing, interpolated linearly between recorded steps (so the
+    // onset moves continuously with the delay, not in steps of the time step).
+    let level = held + TORQUE_ONSET_THRESHOLD_NM;
+    let torque_onset_s = (1..tr.len())
+        .find(|&i| tr.active_torque_nm[i] > level)
+        .map_or(f64::NAN, |i| {
+            let (t0, t1) = (tr.time_s[i - 1], tr.time_s[i]);
+            let (a0, a1) = (tr.active_torque_nm[i - 1], tr.active_torque_nm[i]);
+            t0 + (t1 - t0) * (level - a0) / (a1 - a0)
+        });
     let peak_torque_nm = tr
         .ankle_torque_nm
         .iter()

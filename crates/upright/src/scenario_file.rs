@@ -888,10 +888,30 @@ fn resolve_model(s: Option<Section>) -> Result<HumanModel, FileError> {
         });
     }
     if let Some(z) = s.f64("activation_damping_ratio")? {
-        m.activation = Some(Activation {
-            damping_ratio: z,
-            ..m.activation.unwrap_or_default()
-        });
+        let Some(act) = &mut m.activation else {
+            return Err(s.err(
+                "activation_damping_ratio",
+                format!("{z} is given, but this model has no activation dynamics (activation_radps = \"none\")"),
+                "give activation_radps too (e.g. 16.8), or drop activation_damping_ratio",
+            ));
+        };
+        act.damping_ratio = z;
+    }
+    // Checked here, before they are scaled, so an error names the key the user wrote.
+    for (k, v, lo, hi, fix) in [
+        ("gain_per_mgl", m.gain_per_mgl, 0.0, 1e3, "a gain per M·g·L ≥ 0, e.g. 1.5"),
+        ("damping_per_mgl_s", m.damping_per_mgl_s, 0.0, 1e3, "a damping per M·g·L in s ≥ 0, e.g. 0.6"),
+        ("delay_s", m.delay_s, 0.0, 10.0, "a feedback delay in s, e.g. 0.085"),
+        ("passive_stiffness_per_mgl", m.passive_stiffness_per_mgl, 0.0, 1e3, "a stiffness per M·g·L ≥ 0, e.g. 0.1"),
+        ("passive_damping_per_mgl_s", m.passive_damping_per_mgl_s, 0.0, 1e3, "a damping per M·g·L in s ≥ 0, e.g. 0.064"),
+        ("lean_weight", m.lean_weight, 0.0, 1.0, "a lean weight from 0 to 1"),
+        ("lean_time_constant_s", m.lean_time_constant_s, 0.0, 1e3, "a time constant in s ≥ 0, e.g. 1.0"),
+        ("gain_growth_per_rad", m.gain_growth_per_rad, 0.0, 1e3, "a growth ≥ 0 in 1/rad"),
+        ("accel_gain_per_mgl_s2", m.accel_gain_per_mgl_s2, 0.0, 0.1, "an acceleration gain per M·g·L from 0 to 0.1 s² (above ≈ 0.11 s² the delayed loop is unstable)"),
+    ] {
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            return Err(s.err(k, format!("{v} is out of range"), &format!("give {fix}")));
+        }
     }
     if m != before {
         m.name = format!("{} (modified)", before.name);

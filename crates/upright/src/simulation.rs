@@ -235,7 +235,13 @@ impl<'a> Model<'a> {
                 self.toe_m,
                 self.heel_m,
             );
-            muscle_nm.clamp(lo, hi)
+            if hi >= lo {
+                muscle_nm.clamp(lo, hi)
+            } else {
+                // F_z would be negative whatever the torque: the feet are unloaded
+                // and transmit nothing (the run ends as `Unloaded`).
+                0.0
+            }
         } else {
             muscle_nm
         };

@@ -17,7 +17,7 @@ pub fn run(args: &ReleaseArgs) -> CliResult {
         )?,
     };
     let s = &loaded.scenario;
-    let r = lean_release(s)?;
+    let r = lean_release(s).map_err(|e| crate::error::CliError::Input(e.to_string()))?;
     if args.json {
         let v = serde_json::json!({
             "scenario": loaded.name,
