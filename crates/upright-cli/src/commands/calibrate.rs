@@ -30,8 +30,18 @@ fn table(predictions: &[Prediction]) -> String {
 }
 
 /// The fitted keys as a scenario overlay: `[section] key = value`.
-pub fn overlay_toml(values: &[(String, f64)], dataset: &std::path::Path) -> String {
+///
+/// The fit cases' own `[model]` table (the base model and any fixed keys) comes first,
+/// so the overlay rebuilds the fitted model; `base_model` is that table.
+pub fn overlay_toml(
+    values: &[(String, f64)],
+    base_model: Option<&toml::Table>,
+    dataset: &std::path::Path,
+) -> String {
     let mut t = toml::Table::new();
+    if let Some(m) = base_model {
+        t.insert("model".into(), toml::Value::Table(m.clone()));
+    }
     for (key, v) in values {
         let mut parts: Vec<&str> = key.split('.').collect();
         let leaf = parts.pop().expect("a key");
@@ -70,8 +80,23 @@ pub fn run(args: &CalibrateArgs) -> CliResult {
             args.dataset.display()
         )));
     }
+    // The overlay can only rebuild the fitted model if every fit case shares one
+    // `[model]` table (base model and fixed keys).
+    let models: Vec<Option<&toml::Table>> = data
+        .cases
+        .iter()
+        .filter(|c| c.role == Role::Fit)
+        .map(|c| c.scenario.get("model").and_then(toml::Value::as_table))
+        .collect();
+    let base_model = models.first().copied().flatten().cloned();
     if let Some(out) = &args.output {
         crate::atomic::check_file("--output", out)?;
+        if models.iter().any(|m| *m != base_model.as_ref()) {
+            return Err(CliError::Input(format!(
+                "--output {}: the fit cases use different [model] tables, so no one overlay rebuilds the fitted model\n  fix: give every fit case the same [model] table, or run without --output",
+                out.display()
+            )));
+        }
     }
     let show = !args.json;
     let f = fit(&data, &data.cases, &keys, |i, n| {
@@ -97,7 +122,10 @@ pub fn run(args: &CalibrateArgs) -> CliResult {
         None
     };
     if let Some(out) = &args.output {
-        write_atomic(out, overlay_toml(&f.values, &args.dataset).as_bytes())?;
+        write_atomic(
+            out,
+            overlay_toml(&f.values, base_model.as_ref(), &args.dataset).as_bytes(),
+        )?;
     }
     if args.json {
         let v = serde_json::json!({

@@ -8,13 +8,36 @@ use upright::scenario_file::load_str;
 
 /// Runs the command.
 pub fn run(args: &ReleaseArgs) -> CliResult {
+    let lean_release_with = |overrides: &[upright::scenario_file::Override]| {
+        load_str("preset = \"lean-release\"\n", None, overrides)
+    };
+    let mut overrides = crate::load::parse_overrides(&args.set)?;
     let loaded = match &args.scenario {
-        Some(path) => crate::load::load(Some(path), &args.set, None)?,
-        None => load_str(
-            "preset = \"lean-release\"\n",
-            None,
-            &crate::load::parse_overrides(&args.set)?,
-        )?,
+        Some(path) => {
+            let file = crate::load::load(Some(path), &args.set, None)?;
+            if file.scenario.initial.ankle_torque_nm.is_some() {
+                file
+            } else {
+                // A scenario that is no release test (e.g. a `calibrate --output`
+                // overlay): its human model, in the lean-release preset.
+                let model = file
+                    .table
+                    .get("model")
+                    .cloned()
+                    .unwrap_or_else(|| toml::Value::Table(toml::Table::new()));
+                overrides.insert(
+                    0,
+                    upright::scenario_file::Override {
+                        key: "model".into(),
+                        value: model,
+                    },
+                );
+                let mut l = lean_release_with(&overrides)?;
+                l.name = format!("lean-release with the [model] of {}", path.display());
+                l
+            }
+        }
+        None => lean_release_with(&overrides)?,
     };
     let s = &loaded.scenario;
     let r = lean_release(s).map_err(|e| crate::error::CliError::Input(e.to_string()))?;
