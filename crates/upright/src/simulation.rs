@@ -277,22 +277,6 @@ impl<'a> Model<'a> {
         x
     }
 
-    /// θ̈ \[rad/s²\] (the right-hand side of eq. M1) and the internal state's rate at
-    /// time `t` in state (θ, ω, x).
-    #[inline]
-    pub fn rates(
-        &self,
-        t: f64,
-        side: Side,
-        theta: f64,
-        omega: f64,
-        x: &Inner,
-        history: &mut History,
-    ) -> (f64, Inner) {
-        let q = self.torques(t, side, theta, omega, x, history);
-        (q.alpha_radps2, q.inner_rate)
-    }
-
     /// Evaluates the model at time `t` (one-sided limit `side`) in state (θ, ω):
     /// torques, θ̈, ground force and extrapolated CoM. `history` supplies delayed states.
     #[inline]
@@ -565,7 +549,10 @@ pub fn simulate_in(
             (theta, omega),
             inner,
             (obs.alpha_radps2, obs.inner_rate),
-            |tt, side, th, om, x| model.rates(tt, side, th, om, x, history),
+            |tt, side, th, om, x| {
+                let q = model.torques(tt, side, th, om, x, history);
+                (q.alpha_radps2, q.inner_rate)
+            },
         );
         // A run stops when |θ| reaches 90°, so one step past 180° (or a non-finite
         // state or torque) is the integrator failing, not the passenger falling.
