@@ -378,13 +378,8 @@ impl CostFunction for Objective<'_> {
             .zip(u)
             .map(|(k, u)| to_box(k, *u))
             .collect();
-        let fit: Vec<Case> = self
-            .cases
-            .iter()
-            .filter(|c| c.role == Role::Fit)
-            .cloned()
-            .collect();
-        match evaluate(&fit, self.keys, &x) {
+        // `cases` holds the fit cases only (filtered once, by `fit`).
+        match evaluate(self.cases, self.keys, &x) {
             Ok((_, s)) if (s.fit + s.prior).is_finite() => Ok(s.fit + s.prior),
             // A point the model cannot run is as bad as can be, not an error.
             _ => Ok(f64::MAX),
@@ -412,57 +407,77 @@ pub fn fit(
     data: &Dataset,
     cases: &[Case],
     keys: &[FreeKey],
-    mut progress: impl FnMut(usize, usize),
+    progress: impl Fn(usize, usize) + Sync,
 ) -> Result<Fit, CalibrationError> {
+    use rayon::prelude::*;
     let n = keys.len();
+    let starts = data.starts.max(1);
+    // The starts, drawn in order from the seed: start 0 at the prior means (or the
+    // box centres), later ones at random inside the box.
     let mut rng = ChaCha12Rng::seed_from_u64(data.seed);
-    let mut best: Option<(f64, Vec<f64>)> = None;
+    let x0s: Vec<Vec<f64>> = (0..starts)
+        .map(|start| {
+            keys.iter()
+                .map(|k| {
+                    if start == 0 {
+                        k.prior
+                            .map_or(0.5 * (k.lo + k.hi), |(m, _)| m.clamp(k.lo, k.hi))
+                    } else {
+                        k.lo + (k.hi - k.lo) * (0.1 + 0.8 * rng.random::<f64>())
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let fit_cases: Vec<Case> = cases
+        .iter()
+        .filter(|c| c.role == Role::Fit)
+        .cloned()
+        .collect();
     let evaluations = std::sync::atomic::AtomicU64::new(0);
-    for start in 0..data.starts.max(1) {
-        progress(start, data.starts.max(1));
-        // Start 0 at the box centre (or the prior mean), later ones at random.
-        let x0: Vec<f64> = keys
-            .iter()
-            .map(|k| {
-                if start == 0 {
-                    k.prior
-                        .map_or(0.5 * (k.lo + k.hi), |(m, _)| m.clamp(k.lo, k.hi))
-                } else {
-                    k.lo + (k.hi - k.lo) * (0.1 + 0.8 * rng.random::<f64>())
-                }
-            })
-            .collect();
-        let u0: Vec<f64> = keys.iter().zip(&x0).map(|(k, x)| from_box(k, *x)).collect();
-        // The initial simplex: u0 and one step of 0.5 (a quarter of the box near its
-        // centre) along each axis.
-        let mut simplex = vec![u0.clone()];
-        for i in 0..n {
-            let mut v = u0.clone();
-            v[i] += if v[i] > 0.0 { -0.5 } else { 0.5 };
-            simplex.push(v);
-        }
-        let solver = NelderMead::new(simplex)
-            .with_sd_tolerance(1e-9)
-            .map_err(|e| CalibrationError::Optimiser(e.to_string()))?;
-        let result = Executor::new(
-            Objective {
-                cases,
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    progress(0, starts);
+    // Each start is independent: they run on the thread pool, and the best is chosen
+    // in start order, so the result does not depend on the thread count.
+    let results: Vec<Result<(f64, Vec<f64>), CalibrationError>> = x0s
+        .par_iter()
+        .map(|x0| {
+            let u0: Vec<f64> = keys.iter().zip(x0).map(|(k, x)| from_box(k, *x)).collect();
+            // The initial simplex: u0 and one step of 0.5 (a quarter of the box near
+            // its centre) along each axis.
+            let mut simplex = vec![u0.clone()];
+            for i in 0..n {
+                let mut v = u0.clone();
+                v[i] += if v[i] > 0.0 { -0.5 } else { 0.5 };
+                simplex.push(v);
+            }
+            let solver = NelderMead::new(simplex)
+                .with_sd_tolerance(1e-9)
+                .map_err(|e| CalibrationError::Optimiser(e.to_string()))?;
+            let objective = Objective {
+                cases: &fit_cases,
                 keys,
                 evaluations: &evaluations,
-            },
-            solver,
-        )
-        .configure(|s| s.max_iters(data.max_iters))
-        .run()
-        .map_err(|e| CalibrationError::Optimiser(e.to_string()))?;
-        let state = result.state();
-        let cost = state.get_best_cost();
-        let u = state.get_best_param().cloned().unwrap_or(u0);
+            };
+            let result = Executor::new(objective, solver)
+                .configure(|s| s.max_iters(data.max_iters))
+                .run()
+                .map_err(|e| CalibrationError::Optimiser(e.to_string()))?;
+            let state = result.state();
+            let cost = state.get_best_cost();
+            let u = state.get_best_param().cloned().unwrap_or(u0);
+            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(k, starts);
+            Ok((cost, u))
+        })
+        .collect();
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    for r in results {
+        let (cost, u) = r?;
         if best.as_ref().is_none_or(|(c, _)| cost < *c) {
             best = Some((cost, u));
         }
     }
-    progress(data.starts.max(1), data.starts.max(1));
     let (objective, u) = best.expect("at least one start");
     let x: Vec<f64> = keys.iter().zip(&u).map(|(k, u)| to_box(k, *u)).collect();
     let (predictions, score) = evaluate(cases, keys, &x)?;
