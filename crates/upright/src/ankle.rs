@@ -60,11 +60,6 @@ impl Ankle {
         }
     }
 
-    /// The default model's ankle for a passenger ([`HumanModel::default`]).
-    pub fn default_for(passenger: &Passenger) -> Ankle {
-        Ankle::of_model(&HumanModel::default(), passenger)
-    }
-
     /// The strength limits (towards the toe, towards the heel) \[N·m\], ∞ if unlimited.
     pub fn strength_nm(&self) -> (f64, f64) {
         (

@@ -119,11 +119,6 @@ impl DelayedPd {
         }
     }
 
-    /// The default model's controller for a passenger ([`HumanModel::default`]).
-    pub fn default_for(passenger: &Passenger) -> DelayedPd {
-        DelayedPd::of_model(&HumanModel::default(), passenger)
-    }
-
     /// The neural command u \[N·m\] (eq. M8) from the delayed tilt and rate, the
     /// reference posture θ_ref \[rad\] and the passive stiffness K \[N·m/rad\].
     #[inline]
@@ -208,11 +203,6 @@ impl ReportController {
 }
 
 impl Controller {
-    /// The default controller for a passenger: delayed PD with identified gains.
-    pub fn default_for(passenger: &Passenger) -> Controller {
-        Controller::DelayedPd(DelayedPd::default_for(passenger))
-    }
-
     /// Name used in scenario files (`controller.kind`).
     pub fn kind(&self) -> &'static str {
         match self {
