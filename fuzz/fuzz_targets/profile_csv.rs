@@ -5,7 +5,7 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|bytes: &[u8]| {
-    let parsed = upright::profile_csv::parse_csv_profile(bytes, "fuzz.csv");
+    let parsed = upright::files::parse_csv_profile(bytes, "fuzz.csv");
     if let Err(e) = &parsed {
         let _ = e.to_string();
     }

@@ -11,7 +11,7 @@ use upright::{simulate, Outcome, RunOptions, StopRule};
 const MAX_STEPS: f64 = 20_000.0;
 
 fuzz_target!(|text: &str| {
-    let loaded = match upright::scenario_file::load_str(text, None, &[]) {
+    let loaded = match upright::files::load_str(text, None, &[]) {
         Ok(l) => l,
         Err(e) => {
             // The message a user would see must render.

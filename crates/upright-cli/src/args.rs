@@ -17,7 +17,7 @@ pub struct Cli {
 pub enum Command {
     /// Simulate one scenario (the built-in default when no file is given).
     ///
-    /// Example: upright simulate scenarios/default.toml --set passenger.facing=backward --plot figs
+    /// Example: upright simulate crates/upright/presets/default.toml --set passenger.facing=backward --plot figs
     Simulate(SimulateArgs),
     /// Reproduce a published study's cases with its model, and compare.
     ///
@@ -27,21 +27,21 @@ pub enum Command {
     Presets,
     /// Validate a scenario file without running it.
     ///
-    /// Example: upright check scenarios/default.toml
+    /// Example: upright check crates/upright/presets/default.toml
     Check(CheckArgs),
     /// Run a full grid over scenario keys; one CSV row per case.
     ///
-    /// Example: upright sweep scenarios/default.toml --vary profile.peak_mps2=-1:-3:21 --vary controller.delay_s=0.08,0.1,0.15 --output sweep.csv --plot figs
+    /// Example: upright sweep crates/upright/presets/default.toml --vary profile.peak_mps2=-1:-3:21 --vary controller.delay_s=0.08,0.1,0.15 --output sweep.csv --plot figs
     Sweep(SweepArgs),
     /// Monte-Carlo passengers from the scenario's `[population]` (or the documented
     /// defaults): per-case rows and the share who lose balance, by group.
     ///
-    /// Example: upright population scenarios/default.toml --n 100000 --seed 1 --output people.csv
+    /// Example: upright population crates/upright/presets/default.toml --n 100000 --seed 1 --output people.csv
     Population(PopulationArgs),
     /// The safe operating envelope: for each jerk, the largest peak braking and
     /// acceleration (facing forward and backward) that keeps balance.
     ///
-    /// Example: upright envelope scenarios/default.toml --jerk 1:12:12 --population 0.95 --group female-60+ --plot figs
+    /// Example: upright envelope crates/upright/presets/default.toml --jerk 1:12:12 --population 0.95 --group female-60+ --plot figs
     Envelope(EnvelopeArgs),
     /// The lean-and-release test (Robinovitch et al. 2002): the largest forward lean
     /// a released passenger recovers from with the ankles alone, and the torque's
@@ -193,7 +193,7 @@ pub struct EnvelopeArgs {
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
     /// Scenario file (TOML). Without one, the built-in default scenario
-    /// (scenarios/default.toml) is run.
+    /// (crates/upright/presets/default.toml) is run.
     pub scenario: Option<PathBuf>,
     /// Print the summary as one JSON object on stdout, and nothing else there.
     #[arg(long)]

@@ -21,7 +21,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::path::Path;
 use std::time::Instant;
-use upright::sweep::{run_chunked_in, CaseError, CaseResult, CHUNK_CASES};
+use upright::batch::{run_chunked_in, CaseError, CaseResult, CHUNK_CASES};
 use upright::Workspace;
 
 /// The rayon pool for `--threads` (all cores by default).
@@ -274,7 +274,7 @@ pub(crate) fn check_outputs(run: &RunArgs) -> CliResult {
 pub(crate) fn load_base(
     scenario: Option<&Path>,
     run: &RunArgs,
-) -> CliResult<upright::scenario_file::LoadedScenario> {
+) -> CliResult<upright::files::LoadedScenario> {
     parse_overrides(&run.set)?;
     let loaded = load(scenario, &run.set, None)?;
     for w in &loaded.warnings {

@@ -36,8 +36,8 @@ impl From<anyhow::Error> for CliError {
     }
 }
 
-impl From<upright::scenario_file::FileError> for CliError {
-    fn from(e: upright::scenario_file::FileError) -> Self {
+impl From<upright::files::FileError> for CliError {
+    fn from(e: upright::files::FileError) -> Self {
         CliError::Input(e.to_string())
     }
 }

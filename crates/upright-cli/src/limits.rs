@@ -3,7 +3,7 @@
 //! did), and `--threads` is capped at [`THREADS_PER_CORE`] × the cores.
 
 use crate::error::{CliError, CliResult};
-use upright::sweep::LARGE_SWEEP_CASES;
+use upright::batch::LARGE_SWEEP_CASES;
 
 /// `--threads` may ask for at most this many threads per core: more only adds
 /// switching (results do not depend on it), and 20 000 threads never finished a

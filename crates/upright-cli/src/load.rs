@@ -4,8 +4,8 @@
 
 use crate::error::{CliError, CliResult};
 use crate::numbers::num;
-use upright::population::Population;
-use upright::scenario_file::{load_file, load_str, LoadedScenario, Override};
+use upright::batch::Population;
+use upright::files::{load_file, load_str, LoadedScenario, Override};
 
 /// Parses `--set` values.
 pub fn parse_overrides(set: &[String]) -> CliResult<Vec<Override>> {

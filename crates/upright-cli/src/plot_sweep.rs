@@ -16,7 +16,7 @@ use anyhow::{Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-use upright::envelope::EnvelopePoint;
+use upright::batch::EnvelopePoint;
 use upright::Sweep;
 
 /// Draws with any backend (a trait object would lose the generic drawing code).
@@ -360,7 +360,7 @@ pub fn write_envelope(
 struct PopulationFigure<'a> {
     title: String,
     subtitle: String,
-    lines: &'a [upright::population::GroupSummary],
+    lines: &'a [upright::batch::GroupSummary],
 }
 
 impl Draw for PopulationFigure<'_> {
@@ -458,7 +458,7 @@ pub fn write_population(
     dir: &Path,
     stem: &str,
     subtitle: &str,
-    lines: &[upright::population::GroupSummary],
+    lines: &[upright::batch::GroupSummary],
 ) -> Result<Vec<PathBuf>> {
     let f = PopulationFigure {
         title: format!("Who loses balance: {stem}"),

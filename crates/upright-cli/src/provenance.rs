@@ -8,8 +8,8 @@ use crate::error::{CliError, CliResult};
 use anyhow::Context;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
-use upright::scenario_dump::scenario_to_table;
-use upright::scenario_file::LoadedScenario;
+use upright::files::scenario_to_table;
+use upright::files::LoadedScenario;
 
 /// The version of upright that wrote a result.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 use std::collections::BTreeMap;
-use upright::scenario_file::LoadedScenario;
+use upright::files::LoadedScenario;
 use upright::{Controller, Criterion, Outcome, SimulationResult};
 
 /// The JSON summary (`upright simulate --json`). Field names are a contract.

@@ -6,7 +6,7 @@ use crate::numbers::write_num;
 use anyhow::Result;
 use std::io::{BufWriter, Write};
 use std::path::Path;
-use upright::trajectory::{Trajectory, TRAJECTORY_COLUMNS};
+use upright::sim::{Trajectory, TRAJECTORY_COLUMNS};
 
 /// Writes `trajectory` to `path` atomically.
 pub fn write_trajectory_csv(path: &Path, trajectory: &Trajectory) -> Result<()> {

@@ -817,7 +817,12 @@ fn set_values_are_checked_and_attributed_to_the_override() {
         &["passenger.mass_kg", "NaN is not a finite number"],
     );
     refused(
-        upright().args(["check", "scenarios/default.toml", "--set", "time_step_s=0"]),
+        upright().args([
+            "check",
+            "crates/upright/presets/default.toml",
+            "--set",
+            "time_step_s=0",
+        ]),
         &["time_step_s", "0 must be greater than 0"],
     );
 }

@@ -75,6 +75,9 @@ fn profile_csv_that_looks_like_g_warns() {
 
 #[test]
 fn check_reports_ok_and_the_model() {
-    let out = stdout_of(upright().args(["check", "scenarios/default.toml"]), 0);
+    let out = stdout_of(
+        upright().args(["check", "crates/upright/presets/default.toml"]),
+        0,
+    );
     assert!(out.contains("ok") && out.contains("delayed-pd"), "{out}");
 }

@@ -124,7 +124,11 @@ fn preset_profile_values_can_be_overridden() {
 #[test]
 fn set_preset_without_a_file_runs_that_preset() {
     let a = json(&["simulate", "--json", "--set", "preset=report-2021-low-back"]);
-    let b = json(&["simulate", "--json", "scenarios/report-2021-low-back.toml"]);
+    let b = json(&[
+        "simulate",
+        "--json",
+        "crates/upright/presets/report-2021-low-back.toml",
+    ]);
     assert_eq!(a["peak_theta_deg"], b["peak_theta_deg"]);
     assert_eq!(a["passenger"]["facing"], "backward");
     assert_eq!(a["scenario"], "report-2021-low-back");

@@ -8,7 +8,7 @@ use std::process::{Output, Stdio};
 const COMMANDS: &[&[&str]] = &[
     &["simulate"],
     &["simulate", "--json"],
-    &["check", "scenarios/default.toml"],
+    &["check", "crates/upright/presets/default.toml"],
     &["presets"],
     &["reproduce", "report-2021", "--no-plot"],
     &["reproduce", "report-2021", "--no-plot", "--json"],

@@ -91,7 +91,7 @@ fn sweep_writes_a_file_and_a_heat_map() {
         upright()
             .args([
                 "sweep",
-                "scenarios/default.toml",
+                "crates/upright/presets/default.toml",
                 "--vary",
                 "profile.peak_mps2=-0.5:-3:5",
                 "--vary",

@@ -6,8 +6,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
-use upright::scenario_file::{load_str, resolve_table};
-use upright::sweep::{run_case, Axis, Sweep};
+use upright::batch::{run_case, Axis, Sweep};
+use upright::files::{load_str, resolve_table};
 use upright::{Population, Workspace};
 
 const CASES: u64 = 256;

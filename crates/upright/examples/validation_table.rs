@@ -17,7 +17,7 @@ fn fo(s: &Scenario) -> f64 {
 }
 fn main() {
     let mut rep = reference::delayed_pd_braking();
-    rep.ankle.passive_stiffness_nm_per_rad = ankle::REPORT_STIFFNESS_NM_PER_RAD;
+    rep.ankle.passive_stiffness_nm_per_rad = upright::model::REPORT_STIFFNESS_NM_PER_RAD;
     rep.controller = Controller::Report(ReportController::default());
     let mut step = reference::delayed_pd_braking();
     step.profile = Profile::Step(Step {

@@ -21,44 +21,18 @@
 //! ```
 #![warn(missing_docs)]
 
-pub mod ankle;
-pub mod calibration;
-pub mod calibration_file;
-pub mod controller;
-pub mod criteria;
-pub mod dynamics;
-pub mod envelope;
-pub mod error;
-pub mod history;
-pub mod human_model;
-pub mod integrator;
-pub mod outcome;
-pub mod passenger;
-pub mod population;
-pub mod profile;
-pub mod profile_csv;
-pub mod reference;
-pub mod release;
-pub mod report2021;
-pub mod scenario;
-pub mod scenario_dump;
-pub mod scenario_file;
-pub mod scenario_presets;
-pub mod simulation;
-pub mod sweep;
-pub mod trajectory;
-pub mod units;
+pub mod batch;
+pub mod files;
+pub mod model;
+pub mod sim;
 
-pub use ankle::Ankle;
-pub use controller::{Activation, Controller, DelayedPd, ReportController};
-pub use criteria::{Criteria, Criterion, Direction};
-pub use error::{InvalidParameter, SimulationError};
-pub use human_model::HumanModel;
-pub use outcome::{CriterionResult, Crossing, EndReason, Outcome, Peaks, SimulationResult};
-pub use passenger::{Facing, Passenger};
-pub use population::Population;
-pub use profile::{Profile, Samples, Side, Step, Trapezoid};
-pub use scenario::{InitialState, Scenario};
-pub use simulation::{simulate, simulate_in, RunOptions, StopRule, Workspace};
-pub use sweep::{Axis, CaseResult, Sweep};
-pub use trajectory::Trajectory;
+pub use batch::{Axis, CaseResult, Population, Sweep};
+pub use model::{
+    Activation, Ankle, Controller, Criteria, Criterion, DelayedPd, Direction, Facing, HumanModel,
+    InitialState, Passenger, Profile, ReportController, Samples, Scenario, Side, Step, Trapezoid,
+};
+pub use sim::reference;
+pub use sim::{
+    simulate, simulate_in, CriterionResult, Crossing, EndReason, InvalidParameter, Outcome, Peaks,
+    RunOptions, SimulationError, SimulationResult, StopRule, Trajectory, Workspace,
+};

@@ -53,7 +53,7 @@ fn assert_close_to_fine_reference(s: &upright::Scenario, tol_s: f64) -> f64 {
 fn default_step_agrees_with_a_100x_finer_reference() {
     assert_eq!(
         reference::delayed_pd_braking().time_step_s,
-        upright::scenario::TIME_STEP_DEFAULT_S
+        upright::model::TIME_STEP_DEFAULT_S
     );
     assert_close_to_fine_reference(&reference::delayed_pd_braking(), 1e-8);
     assert_close_to_fine_reference(&reference::clamped_braking(), 1e-5);
@@ -99,7 +99,7 @@ fn off_grid_jump_is_integrated_exactly() {
 #[test]
 fn report_controller_agrees_with_a_fine_reference() {
     let mut s = reference::delayed_pd_braking();
-    s.ankle.passive_stiffness_nm_per_rad = upright::ankle::REPORT_STIFFNESS_NM_PER_RAD;
+    s.ankle.passive_stiffness_nm_per_rad = upright::model::REPORT_STIFFNESS_NM_PER_RAD;
     s.controller = Controller::Report(ReportController::default());
     s.criteria = upright::Criteria::new(&[upright::Criterion::Cop]);
     assert_close_to_fine_reference(&s, 1e-5);

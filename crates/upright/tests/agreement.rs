@@ -6,11 +6,11 @@
 //! Every key of `scenario_file::all_keys()` must appear in [`CASES`] or in
 //! [`NOT_SET_HERE`] with the reason, so a new key fails here until it is covered.
 
-use upright::envelope::{pulse_scenario, EnvelopeSpec};
-use upright::population::Population;
-use upright::scenario_dump::scenario_to_table;
-use upright::scenario_file::{all_keys, load_str, LoadedScenario, Override};
-use upright::sweep::{run_case, Axis, Sweep};
+use upright::batch::Population;
+use upright::batch::{pulse_scenario, EnvelopeSpec};
+use upright::batch::{run_case, Axis, Sweep};
+use upright::files::scenario_to_table;
+use upright::files::{all_keys, load_str, LoadedScenario, Override};
 use upright::{simulate, Profile, RunOptions, Scenario, StopRule, Workspace};
 
 /// What `upright simulate` runs without a file (a preset profile, bus-brake-2.5).

@@ -1,7 +1,7 @@
 //! Controllers, criteria, profiles and outputs do what their documentation says.
 
 use crate::common::run;
-use upright::profile::{ProfilePreset, PROFILE_PRESETS};
+use upright::model::{ProfilePreset, PROFILE_PRESETS};
 use upright::{
     reference, simulate, Controller, Criteria, Criterion, Outcome, Profile, ReportController,
     RunOptions, Samples, Scenario, Side, StopRule, Trapezoid,
@@ -56,7 +56,7 @@ fn report_controller_stiffness_is_passive_then_grows() {
     let mut s = reference::delayed_pd_braking();
     s.ankle.max_plantarflexion_nm = None;
     s.ankle.max_dorsiflexion_nm = None;
-    s.ankle.passive_stiffness_nm_per_rad = upright::ankle::REPORT_STIFFNESS_NM_PER_RAD;
+    s.ankle.passive_stiffness_nm_per_rad = upright::model::REPORT_STIFFNESS_NM_PER_RAD;
     let rc = ReportController::default();
     s.controller = Controller::Report(rc.clone());
     let k = s.ankle.passive_stiffness_nm_per_rad;
@@ -90,7 +90,7 @@ fn report_controller_stiffness_is_passive_then_grows() {
 #[test]
 fn foot_off_is_the_earliest_criterion_and_stop_rules_agree() {
     let mut s = reference::delayed_pd_braking();
-    s.criteria = Criteria::new(&upright::criteria::ALL_CRITERIA);
+    s.criteria = Criteria::new(&upright::model::ALL_CRITERIA);
     let all = simulate(
         &s,
         &RunOptions {
@@ -194,7 +194,7 @@ fn no_criterion_fires_before_the_profile_starts() {
             upright::Passenger::male_50th(),
             p.profile(),
         );
-        s.criteria = Criteria::new(&upright::criteria::ALL_CRITERIA);
+        s.criteria = Criteria::new(&upright::model::ALL_CRITERIA);
         let start = s.profile.start_s().unwrap();
         let r = run(&s);
         for c in &r.criteria {
@@ -262,8 +262,8 @@ fn presets_resolve_and_run() {
             p.profile(),
         ));
     }
-    for p in upright::passenger::PASSENGER_PRESETS {
-        let passenger = upright::passenger::PassengerPreset::find(p.name)
+    for p in upright::model::PASSENGER_PRESETS {
+        let passenger = upright::model::PassengerPreset::find(p.name)
             .unwrap()
             .passenger();
         assert!((passenger.com_height_m / passenger.stature_m - 0.575).abs() < 1e-3);
@@ -298,9 +298,9 @@ fn lean_weight_settles_at_the_exact_equilibrium() {
         };
         pd.lean_weight = w;
         let (ka, k) = (pd.gain_nm_per_rad, s.ankle.passive_stiffness_nm_per_rad);
-        let body = upright::dynamics::Body::of(&s.passenger);
+        let body = upright::sim::Body::of(&s.passenger);
         let a_b = -0.6;
-        let reference = w * (a_b / upright::units::GRAVITY_MPS2).atan();
+        let reference = w * (a_b / upright::model::GRAVITY_MPS2).atan();
         let mut th: f64 = 0.0;
         for _ in 0..60 {
             let f = body.mgl_nm * th.sin()

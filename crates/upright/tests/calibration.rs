@@ -2,9 +2,9 @@
 //! recovers known parameters from data they generated.
 
 use std::path::Path;
-use upright::calibration::{fit, predict, Case, Dataset, FreeKey, Observable, Role};
-use upright::calibration_file::load_dataset;
-use upright::human_model::CALIBRATED_FIT;
+use upright::batch::{fit, predict, Case, Dataset, FreeKey, Observable, Role};
+use upright::files::load_dataset;
+use upright::model::CALIBRATED_FIT;
 use upright::Workspace;
 
 fn dataset() -> Dataset {
@@ -106,7 +106,7 @@ fn leave_one_out_predicts_each_fit_case_from_the_others() {
         hi: 2.5,
         prior: Some((1.44, 0.3)),
     }];
-    let cv = upright::calibration::cross_validate(&data, &keys, |_, _| {}).unwrap();
+    let cv = upright::batch::cross_validate(&data, &keys, |_, _| {}).unwrap();
     let fit_names: Vec<&str> = data
         .cases
         .iter()

@@ -2,9 +2,9 @@
 //! logs with old-Mac line ends, UTF-16 text or huge fields, and a population whose
 //! delay is 0.
 
-use upright::population::Population;
-use upright::profile_csv::{parse_csv_profile, ECHO_CHARS};
-use upright::sweep::run_case;
+use upright::batch::run_case;
+use upright::batch::Population;
+use upright::files::{parse_csv_profile, ECHO_CHARS};
 use upright::{Passenger, Profile, Scenario, Workspace};
 
 /// CR-only line ends: the bad field is on line 4, and the message says so (every
@@ -56,7 +56,7 @@ fn a_huge_bad_field_is_not_echoed_whole() {
 fn a_population_without_delay_runs() {
     let table: toml::Table = toml::from_str("delay_s = 0\n").unwrap();
     let p = Population::from_table(&table, &upright::HumanModel::default()).unwrap();
-    let profile = upright::profile::PROFILE_PRESETS[0].pulse.clone();
+    let profile = upright::model::PROFILE_PRESETS[0].pulse.clone();
     let base = Scenario::new(Passenger::male_50th(), Profile::Trapezoid(profile));
     let mut ws = Workspace::default();
     for i in 0..20 {

@@ -1,7 +1,7 @@
 //! Physics the model must obey, checked against answers that cannot be tuned.
 
 use crate::common::{foot_off, run};
-use upright::dynamics::{energy_j, Body};
+use upright::sim::{energy_j, Body};
 use upright::{reference, Facing, Outcome, Profile, Scenario};
 
 /// Static equilibrium under a constant floor acceleration: gravity, inertia and the
@@ -34,11 +34,11 @@ fn steady_centre_of_pressure_matches_the_closed_form() {
     let cop = *tr.cop_m.last().unwrap();
     let l = s.passenger.com_height_m;
     let a_b = -0.2; // the reference case's floor acceleration
-    let expected = l * (exact.sin() - a_b / upright::units::GRAVITY_MPS2 * exact.cos());
+    let expected = l * (exact.sin() - a_b / upright::model::GRAVITY_MPS2 * exact.cos());
     assert!((cop - expected).abs() < 1e-9, "CoP {cop} vs {expected}");
     // And the extrapolated CoM at rest includes the floor's support shift −a_b/ω₀².
     let xcom = *tr.xcom_m.last().unwrap();
-    let x_expected = l * exact.sin() - a_b * l / upright::units::GRAVITY_MPS2;
+    let x_expected = l * exact.sin() - a_b * l / upright::model::GRAVITY_MPS2;
     assert!(
         (xcom - x_expected).abs() < 1e-9,
         "XCoM {xcom} vs {x_expected}"

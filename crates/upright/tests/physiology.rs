@@ -3,8 +3,8 @@
 //! physics it protects.
 
 use crate::common::run;
-use upright::release::{lean_release, static_lean_limit_rad};
-use upright::scenario_file::load_str;
+use upright::batch::{lean_release, static_lean_limit_rad};
+use upright::files::load_str;
 use upright::{Activation, Controller, Criteria, Profile, Scenario};
 
 fn lean_release_scenario(model: &str) -> Scenario {
@@ -61,7 +61,7 @@ fn the_filtered_lean_settles_on_the_gravito_inertial_vertical() {
     pd.activation = Some(Activation::default());
     let tr = run(&s).trajectory.unwrap();
     let settled = *tr.theta_rad.last().unwrap();
-    let exact = (-0.6f64 / upright::units::GRAVITY_MPS2).atan();
+    let exact = (-0.6f64 / upright::model::GRAVITY_MPS2).atan();
     assert!(
         (settled - exact).abs() < 1e-8,
         "settled {settled}, atan(a/g) {exact}"
@@ -132,8 +132,8 @@ fn the_largest_recoverable_lean_is_within_the_published_range() {
     // Just above the limit the heels lift; just below they stay down.
     let mut ws = upright::Workspace::default();
     let limit = r.largest_recoverable_lean_rad;
-    assert!(upright::release::recovers(&mut ws, &s, limit).unwrap());
-    assert!(!upright::release::recovers(&mut ws, &s, limit + 1e-4).unwrap());
+    assert!(upright::batch::recovers(&mut ws, &s, limit).unwrap());
+    assert!(!upright::batch::recovers(&mut ws, &s, limit + 1e-4).unwrap());
 }
 
 /// The calibrated benchmark case is what it says: balanced for its whole 5 s.
@@ -176,7 +176,7 @@ fn a_growing_gain_settles_at_its_own_equilibrium() {
         };
         pd.gain_growth_per_rad = c;
         let (ka, k) = (pd.gain_nm_per_rad, s.ankle.passive_stiffness_nm_per_rad);
-        let body = upright::dynamics::Body::of(&s.passenger);
+        let body = upright::sim::Body::of(&s.passenger);
         let mut th: f64 = 0.0;
         for _ in 0..80 {
             let f = body.mgl_nm * th.sin()
@@ -208,7 +208,7 @@ fn acceleration_feedback_leaves_the_equilibrium_alone() {
     let Controller::DelayedPd(pd) = &mut s.controller else {
         panic!()
     };
-    pd.accel_gain_nms2_per_rad = 0.05 * upright::dynamics::Body::of(&s.passenger).mgl_nm;
+    pd.accel_gain_nms2_per_rad = 0.05 * upright::sim::Body::of(&s.passenger).mgl_nm;
     let with = run(&s).trajectory.unwrap();
     let (a, b) = (
         *plain.theta_rad.last().unwrap(),

@@ -20,8 +20,8 @@
 //! - [`runs_are_deterministic`]: bit for bit, with fresh or reused buffers.
 
 use proptest::prelude::*;
-use upright::criteria::ALL_CRITERIA;
-use upright::scenario::default_time_step_s;
+use upright::model::default_time_step_s;
+use upright::model::ALL_CRITERIA;
 use upright::{
     simulate, simulate_in, Ankle, Controller, Criteria, Criterion, DelayedPd, EndReason, Facing,
     InitialState, Outcome, Passenger, Profile, ReportController, RunOptions, Samples, Scenario,
@@ -582,7 +582,7 @@ fn half_pulse_counterexamples() {
 #[test]
 fn fuzz_profile_csv_g_overflow_in_unit_conversion() {
     let bytes: &[u8] = b"\xef\xbb\xbftime_ms,accel_g\r\r,\n0.100,-0.\r\n200,-0.251e308\r\n";
-    let e = upright::profile_csv::parse_csv_profile(bytes, "fuzz.csv")
+    let e = upright::files::parse_csv_profile(bytes, "fuzz.csv")
         .expect_err("an acceleration that overflows is refused");
     // Line 5: the two lone CRs after the header end lines too (as they do for the
     // csv reader); counting only LFs said line 3 (faults::cr_only_line_ends_keep_line_numbers).
@@ -603,7 +603,7 @@ fn csv_units_never_produce_non_finite_samples() {
         ("time_ms,accel_mps2", "1.7e308"),
     ] {
         let text = format!("{header}\n0,0\n1,{big}\n");
-        match upright::profile_csv::parse_csv_profile(text.as_bytes(), "x.csv") {
+        match upright::files::parse_csv_profile(text.as_bytes(), "x.csv") {
             Ok(p) => {
                 let s = p.samples;
                 assert!(s.time_s.iter().chain(&s.accel_mps2).all(|v| v.is_finite()));

@@ -1,8 +1,8 @@
 //! Sweeps, populations and the envelope: grid values, case order, determinism
 //! across thread counts, RNG stream independence, bisection accuracy.
 
-use upright::scenario_file::{load_str, LoadedScenario};
-use upright::sweep::{grid_value, parse_range, run_chunked, Axis, CaseResult, Sweep};
+use upright::batch::{grid_value, parse_range, run_chunked, Axis, CaseResult, Sweep};
+use upright::files::{load_str, LoadedScenario};
 use upright::{simulate, Profile, RunOptions, StopRule};
 
 fn base() -> LoadedScenario {
@@ -256,13 +256,13 @@ fn peer_case_file_is_read_in_column_order() {
     let dir = std::env::temp_dir().join(format!("upright-peer-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("cases.csv");
-    let header = upright::sweep::PEER_COLUMNS.join(",");
+    let header = upright::batch::PEER_COLUMNS.join(",");
     std::fs::write(
         &path,
         format!("{header}\n77.3,1.0079,6.5,-1,76.4,48.9,200.0,0.2132,0.0533,1100.0,527.0,0.1,0.5,9.3,-2.5,2.0,5.0,0.001,10.0,8.0\n"),
     )
     .unwrap();
-    let cases = upright::sweep::read_peer_cases(&path).unwrap();
+    let cases = upright::batch::read_peer_cases(&path).unwrap();
     std::fs::remove_dir_all(&dir).ok();
     assert_eq!(cases.len(), 1);
     let c = &cases[0];
@@ -282,9 +282,9 @@ fn peer_case_file_is_read_in_column_order() {
 
 mod population {
     use super::*;
-    use upright::envelope::{bisect, EnvelopeSpec, Motion, Subjects, PEAK_TOLERANCE_MPS2};
-    use upright::population::{case_rng, wilson, Population, Summary, Z_95};
-    use upright::sweep::run_case;
+    use upright::batch::run_case;
+    use upright::batch::{bisect, EnvelopeSpec, Motion, Subjects, PEAK_TOLERANCE_MPS2};
+    use upright::batch::{case_rng, wilson, Population, Summary, Z_95};
     use upright::{Facing, Workspace};
 
     #[test]
@@ -412,9 +412,9 @@ share = 1
 
     fn spec() -> EnvelopeSpec {
         let mut table = base().table;
-        upright::sweep::expand_profile_preset(&mut table);
+        upright::batch::expand_profile_preset(&mut table);
         EnvelopeSpec {
-            base: upright::scenario_file::resolve_table(&table, None)
+            base: upright::files::resolve_table(&table, None)
                 .unwrap()
                 .scenario,
             rederive_duration: true,
@@ -454,8 +454,7 @@ share = 1
             assert!(hi - p.max_peak_mps2 <= PEAK_TOLERANCE_MPS2);
             let sign = if motion == Motion::Braking { -1.0 } else { 1.0 };
             let mut at = |peak: f64| {
-                let s =
-                    upright::envelope::pulse_scenario(&spec, &spec.base, 2.0, sign * peak, facing);
+                let s = upright::batch::pulse_scenario(&spec, &spec.base, 2.0, sign * peak, facing);
                 run_case(&mut ws, &s).unwrap().foot_off_s()
             };
             assert_eq!(at(p.max_peak_mps2), None, "{p:?}");

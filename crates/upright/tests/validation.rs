@@ -134,8 +134,8 @@ fn extreme_parameters_give_an_outcome_not_nan() {
 /// line can start from "" and `--set preset=NAME` starts from that preset alone.
 #[test]
 fn empty_scenario_is_the_default_scenario() {
-    use upright::scenario_file::load_str;
-    use upright::scenario_presets::ScenarioPreset;
+    use upright::files::load_str;
+    use upright::model::ScenarioPreset;
     let empty = load_str("", None, &[]).unwrap();
     let default = load_str(ScenarioPreset::find("default").unwrap().toml, None, &[]).unwrap();
     assert_eq!(empty.scenario, default.scenario);

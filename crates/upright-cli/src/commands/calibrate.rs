@@ -3,8 +3,8 @@
 use crate::args::CalibrateArgs;
 use crate::atomic::write_atomic;
 use crate::error::{CliError, CliResult};
-use upright::calibration::{cross_validate, fit, FreeKey, Prediction, Role};
-use upright::calibration_file::{load_dataset, parse_free_key};
+use upright::batch::{cross_validate, fit, FreeKey, Prediction, Role};
+use upright::files::{load_dataset, parse_free_key};
 
 fn table(predictions: &[Prediction]) -> String {
     let mut out = format!(

@@ -11,8 +11,8 @@ use crate::numbers::num;
 use crate::plot_sweep;
 use anyhow::Context;
 use std::time::Instant;
-use upright::envelope::{check, envelope, EnvelopePoint, EnvelopeSpec, Subjects};
-use upright::sweep::{grid_value, parse_range};
+use upright::batch::{check, envelope, EnvelopePoint, EnvelopeSpec, Subjects};
+use upright::batch::{grid_value, parse_range};
 
 /// The envelope as CSV. `error` holds the message of a case that could not be
 /// simulated (the point is then incomplete); `unsafe_peak_mps2 = 0` means balance is

@@ -12,8 +12,8 @@ use crate::error::{CliError, CliResult};
 use crate::load::load_population;
 use crate::numbers::num;
 use anyhow::Context;
-use upright::population::{GroupSummary, Summary, QUANTILES};
-use upright::sweep::run_case;
+use upright::batch::run_case;
+use upright::batch::{GroupSummary, Summary, QUANTILES};
 
 /// The summary as CSV.
 pub fn summary_csv(lines: &[GroupSummary]) -> String {

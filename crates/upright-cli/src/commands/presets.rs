@@ -1,9 +1,9 @@
 //! `upright presets`: the built-in passengers, profiles and scenarios.
 
 use crate::error::CliResult;
-use upright::passenger::PASSENGER_PRESETS;
-use upright::profile::PROFILE_PRESETS;
-use upright::scenario_presets::SCENARIO_PRESETS;
+use upright::model::PASSENGER_PRESETS;
+use upright::model::PROFILE_PRESETS;
+use upright::model::SCENARIO_PRESETS;
 
 /// Runs the command.
 pub fn run() -> CliResult {

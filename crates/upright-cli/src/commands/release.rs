@@ -3,12 +3,12 @@
 use crate::args::ReleaseArgs;
 use crate::error::CliResult;
 use crate::summary::describe_model;
-use upright::release::lean_release;
-use upright::scenario_file::load_str;
+use upright::batch::lean_release;
+use upright::files::load_str;
 
 /// Runs the command.
 pub fn run(args: &ReleaseArgs) -> CliResult {
-    let lean_release_with = |overrides: &[upright::scenario_file::Override]| {
+    let lean_release_with = |overrides: &[upright::files::Override]| {
         load_str("preset = \"lean-release\"\n", None, overrides)
     };
     let mut overrides = crate::load::parse_overrides(&args.set)?;
@@ -27,7 +27,7 @@ pub fn run(args: &ReleaseArgs) -> CliResult {
                     .unwrap_or_else(|| toml::Value::Table(toml::Table::new()));
                 overrides.insert(
                     0,
-                    upright::scenario_file::Override {
+                    upright::files::Override {
                         key: "model".into(),
                         value: model,
                     },

@@ -6,9 +6,9 @@ use crate::error::CliResult;
 use crate::plot::{write_figures, FigureInput};
 use anyhow::Context;
 use serde::Serialize;
-use upright::report2021::TABLE_5_1;
-use upright::scenario_file::load_str;
-use upright::scenario_presets::ScenarioPreset;
+use upright::files::load_str;
+use upright::model::ScenarioPreset;
+use upright::model::TABLE_5_1;
 use upright::{simulate, Criteria, Criterion, RunOptions, Scenario, SimulationResult, StopRule};
 
 /// One model's answer for a case.

@@ -20,7 +20,7 @@ use crate::plot_sweep;
 use anyhow::Context;
 use std::path::Path;
 use toml::Value;
-use upright::sweep::{read_peer_cases, run_case, Axis, Sweep};
+use upright::batch::{read_peer_cases, run_case, Axis, Sweep};
 use upright::Workspace;
 
 /// A `--vary` value as CSV text.

@@ -1,11 +1,11 @@
 //! Muscle (active) controllers: a closed set, so an enum.
 //!
 //! Each controller returns the *active* ankle torque \[N·m\] that the muscles demand;
-//! the passive spring-damper of [`crate::ankle::Ankle`] acts in every case, and the
+//! the passive spring-damper of [`crate::model::ankle::Ankle`] acts in every case, and the
 //! sum is clamped by the ankle's strength limit (docs/model.md, eq. M4).
 
-use crate::human_model::HumanModel;
-use crate::passenger::Passenger;
+use crate::model::human_model::HumanModel;
+use crate::model::passenger::Passenger;
 use serde::{Deserialize, Serialize};
 
 /// The muscle controller.

@@ -6,7 +6,7 @@
 //! left limit of the input, the first stage (passed in) its right limit, so that a
 //! step that ends on a profile jump integrates the input on its own side only.
 
-use crate::profile::Side;
+use crate::model::profile::Side;
 
 /// One RK4 step from `(θ0, ω0)` and the controller's internal state `x0` at `t0` to
 /// `t1`, given `(alpha0, dx0)` = (θ̈, ẋ) at `t0⁺`. The last stage is evaluated at

@@ -6,12 +6,12 @@
 //! Each struct is destructured field by field: a field added to the model without a
 //! key here does not compile.
 
-use crate::ankle::Ankle;
-use crate::controller::{Activation, Controller, DelayedPd, ReportController};
-use crate::criteria::Criteria;
-use crate::passenger::Passenger;
-use crate::profile::{Profile, Samples, Step, Trapezoid};
-use crate::scenario::{InitialState, Scenario};
+use crate::model::ankle::Ankle;
+use crate::model::controller::{Activation, Controller, DelayedPd, ReportController};
+use crate::model::criteria::Criteria;
+use crate::model::passenger::Passenger;
+use crate::model::profile::{Profile, Samples, Step, Trapezoid};
+use crate::model::scenario::{InitialState, Scenario};
 use toml::{Table, Value};
 
 /// The scenario as a table of scenario-file keys (docs/scenario-format.md).

@@ -26,12 +26,12 @@
 //! delay, gain, damping, foot), so a passenger does not depend on the thread count,
 //! on the other passengers, or on how many are drawn.
 
-use crate::ankle::Ankle;
-use crate::controller::{Controller, DelayedPd};
-use crate::human_model::HumanModel;
-use crate::passenger::{Facing, Passenger};
-use crate::scenario::Scenario;
-use crate::scenario_file::{did_you_mean, FileError};
+use crate::files::scenario_file::{did_you_mean, FileError};
+use crate::model::ankle::Ankle;
+use crate::model::controller::{Controller, DelayedPd};
+use crate::model::human_model::HumanModel;
+use crate::model::passenger::{Facing, Passenger};
+use crate::model::scenario::Scenario;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha12Rng;
 use toml::{Table, Value};
@@ -409,7 +409,7 @@ impl Population {
             damping_per_mgl_s: Dist::normal(d, 0.26 * d, 0.29 * d, 2.17 * d),
             // Winter's 0.152; sd: assumption.
             foot_per_stature: Dist::normal(
-                crate::ankle::FOOT_LENGTH_PER_STATURE,
+                crate::model::ankle::FOOT_LENGTH_PER_STATURE,
                 0.006,
                 0.13,
                 0.175,
@@ -740,8 +740,8 @@ impl Person {
             max_plantarflexion_nm: limit(self.max_plantarflexion_nm),
             max_dorsiflexion_nm: limit(self.max_dorsiflexion_nm),
             foot_limits_torque: base.ankle.foot_limits_torque,
-            toe_m: crate::ankle::TOE_SHARE_OF_FOOT * foot,
-            heel_m: (1.0 - crate::ankle::TOE_SHARE_OF_FOOT) * foot,
+            toe_m: crate::model::ankle::TOE_SHARE_OF_FOOT * foot,
+            heel_m: (1.0 - crate::model::ankle::TOE_SHARE_OF_FOOT) * foot,
         };
         // The base's delayed-PD onset, lean, gain growth and activation carry over,
         // and its acceleration gain as a multiple of its passenger's M·g·L; gains

@@ -2,8 +2,8 @@
 //!
 //! Equation numbers refer to `docs/model.md`.
 
-use crate::passenger::Passenger;
-use crate::units::GRAVITY_MPS2;
+use crate::model::passenger::Passenger;
+use crate::model::units::GRAVITY_MPS2;
 
 /// Constants of the pendulum, computed once per simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -2,7 +2,7 @@
 //!
 //! See `docs/parameters.md` for every default and its source.
 
-use crate::units::GRAVITY_MPS2;
+use crate::model::units::GRAVITY_MPS2;
 use serde::{Deserialize, Serialize};
 
 /// Ratio of centre-of-mass height to stature, 0.575 (the report's eq. 3.1, after

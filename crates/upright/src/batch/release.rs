@@ -7,10 +7,10 @@
 //! upright and the static limit, where the centre of pressure of the still body
 //! reaches the toe (sin θ = toe/L).
 
-use crate::error::SimulationError;
-use crate::outcome::Outcome;
-use crate::scenario::Scenario;
-use crate::simulation::{simulate_in, RunOptions, StopRule, Workspace};
+use crate::model::scenario::Scenario;
+use crate::sim::error::SimulationError;
+use crate::sim::outcome::Outcome;
+use crate::sim::simulation::{simulate_in, RunOptions, StopRule, Workspace};
 use serde::Serialize;
 
 /// The active torque has started to rise once it exceeds its held value by this

@@ -30,7 +30,7 @@ macro_rules! preset {
     ($name:literal) => {
         ScenarioPreset {
             name: $name,
-            toml: include_str!(concat!("../../../scenarios/", $name, ".toml")),
+            toml: include_str!(concat!("../../presets/", $name, ".toml")),
         }
     };
 }

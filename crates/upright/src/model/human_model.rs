@@ -12,7 +12,7 @@
 //!   calibration, the quiet-stance identifications with no activation dynamics and
 //!   no lean, kept so that earlier results can be reproduced.
 
-use crate::controller::Activation;
+use crate::model::controller::Activation;
 use serde::{Deserialize, Serialize};
 
 /// The physiology of a passenger, scaled to the body where it should be.
@@ -117,7 +117,7 @@ impl HumanModel {
             max_dorsiflexion_nm: Some(MALE_DORSIFLEXION_NM),
             activation: Some(Activation {
                 natural_frequency_radps: f.activation_radps,
-                damping_ratio: crate::controller::ACTIVATION_DAMPING_RATIO,
+                damping_ratio: crate::model::controller::ACTIVATION_DAMPING_RATIO,
             }),
             // Not identified by the dataset: no lean, no gain growth, no acceleration
             // feedback (docs/calibration.md says why).

@@ -20,8 +20,8 @@
 //! scenario = { preset = "lean-release" }
 //! ```
 
-use crate::calibration::{Case, Dataset, FreeKey, Role, OBSERVABLES, OUTCOME_MARGIN_SD};
-use crate::scenario_file::{load_str, FileError};
+use crate::batch::calibration::{Case, Dataset, FreeKey, Role, OBSERVABLES, OUTCOME_MARGIN_SD};
+use crate::files::scenario_file::{load_str, FileError};
 use std::path::Path;
 use toml::{Table, Value};
 
@@ -207,7 +207,7 @@ pub fn parse_dataset(text: &str, path: &Path) -> Result<Dataset, FileError> {
                 ),
             ));
         };
-        let (value, sd) = if observable == crate::calibration::Observable::Outcome {
+        let (value, sd) = if observable == crate::batch::calibration::Observable::Outcome {
             let v = match s("value").as_deref() {
                 Some("lost-balance") => 1.0,
                 Some("balanced") => 0.0,

@@ -1,7 +1,7 @@
 //! What a simulation returns: the outcome is data, not an error.
 
-use crate::criteria::{Criterion, Direction};
-use crate::trajectory::Trajectory;
+use crate::model::criteria::{Criterion, Direction};
+use crate::sim::trajectory::Trajectory;
 use serde::Serialize;
 
 /// Whether, when and how the passenger lost balance.
@@ -159,7 +159,7 @@ pub enum EndReason {
 pub struct SimulationResult {
     /// Balanced, or lost balance at a time, by a criterion, in a direction.
     pub outcome: Outcome,
-    /// Each enabled criterion, in the order of [`crate::criteria::ALL_CRITERIA`].
+    /// Each enabled criterion, in the order of [`crate::model::criteria::ALL_CRITERIA`].
     pub criteria: Vec<CriterionResult>,
     /// Extremes up to foot-off.
     pub peaks: Peaks,

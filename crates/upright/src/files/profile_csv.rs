@@ -6,8 +6,8 @@
 //! `time_ms`). Everything else that is wrong is an error naming the line, the column,
 //! the value and the fix; things that are legal but suspicious are warnings.
 
-use crate::profile::Samples;
-use crate::units::GRAVITY_MPS2;
+use crate::model::profile::Samples;
+use crate::model::units::GRAVITY_MPS2;
 use std::path::Path;
 use thiserror::Error;
 

@@ -4,14 +4,14 @@
 //!
 //! Each function returns a ready [`Scenario`] and the exact answer.
 
-use crate::ankle::Ankle;
-use crate::controller::Controller;
-use crate::criteria::{Criteria, Criterion};
-use crate::dynamics::Body;
-use crate::human_model::HumanModel;
-use crate::passenger::Passenger;
-use crate::profile::{Profile, Step, Trapezoid};
-use crate::scenario::{InitialState, Scenario};
+use crate::model::ankle::Ankle;
+use crate::model::controller::Controller;
+use crate::model::criteria::{Criteria, Criterion};
+use crate::model::human_model::HumanModel;
+use crate::model::passenger::Passenger;
+use crate::model::profile::{Profile, Step, Trapezoid};
+use crate::model::scenario::{InitialState, Scenario};
+use crate::sim::dynamics::Body;
 
 /// A passive, undamped, unlimited ankle of stiffness `k` (no muscles).
 fn passive_ankle(passenger: &Passenger, k_nm_per_rad: f64, damping: f64) -> Ankle {
@@ -212,7 +212,7 @@ fn gentle_braking(model: &HumanModel, peak_mps2: f64) -> Scenario {
         duration_s: 5.0,
         ..Scenario::of_model(model, Passenger::male_50th(), profile)
     };
-    s.criteria = Criteria::new(&crate::criteria::ALL_CRITERIA);
+    s.criteria = Criteria::new(&crate::model::criteria::ALL_CRITERIA);
     s
 }
 

@@ -25,18 +25,18 @@
 //!
 //! A profile given as a preset (or the default profile) is expanded to its
 //! trapezoid table when a `profile.*` key is varied, so `profile.peak_mps2` can be
-//! swept on `scenarios/default.toml`.
+//! swept on `crates/upright/presets/default.toml`.
 
-use crate::criteria::{Criterion, Direction};
-use crate::outcome::{EndReason, Outcome, Peaks, SimulationResult};
-use crate::passenger::Facing;
-use crate::profile::{Profile, ProfilePreset};
-use crate::scenario::{default_duration_s, default_time_step_s, Scenario};
-use crate::scenario_file::{
+use crate::files::scenario_file::{
     all_keys, did_you_mean, resolve_table, FileError, LoadedScenario, Override,
     DEFAULT_PROFILE_PRESET,
 };
-use crate::simulation::{simulate_in, RunOptions, StopRule, Workspace};
+use crate::model::criteria::{Criterion, Direction};
+use crate::model::passenger::Facing;
+use crate::model::profile::{Profile, ProfilePreset};
+use crate::model::scenario::{default_duration_s, default_time_step_s, Scenario};
+use crate::sim::outcome::{EndReason, Outcome, Peaks, SimulationResult};
+use crate::sim::simulation::{simulate_in, RunOptions, StopRule, Workspace};
 use crate::Controller;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -692,7 +692,7 @@ pub const PEER_COLUMNS: [&str; 20] = [
 /// is L/0.575 (unused by the model once the foot is given).
 pub fn peer_case_scenario(c: &[f64; 20]) -> Scenario {
     use crate::{Ankle, Criteria, DelayedPd, InitialState, Passenger, Trapezoid};
-    let stature = c[1] / crate::passenger::COM_HEIGHT_PER_STATURE;
+    let stature = c[1] / crate::model::passenger::COM_HEIGHT_PER_STATURE;
     let mut passenger = Passenger::from_mass_and_com(c[0], c[1], stature);
     passenger.inertia_com_kgm2 = c[2];
     passenger.facing = if c[3] < 0.0 {

@@ -1,20 +1,20 @@
 //! Running a scenario: the model is evaluated by [`Model::observe`], advanced by
-//! [`crate::integrator::rk4_step`], and stopped by the criteria and the
+//! [`crate::sim::integrator::rk4_step`], and stopped by the criteria and the
 //! [`StopRule`]. Losing balance is an [`Outcome`], not an error.
 
-use crate::controller::Controller;
-use crate::criteria::{Criterion, Direction, ALL_CRITERIA};
-use crate::dynamics::{self, Body};
-use crate::error::SimulationError;
-use crate::history::{self, History, Node};
-use crate::integrator::{locate_crossing, rk4_step};
-use crate::outcome::{
+use crate::model::controller::Controller;
+use crate::model::criteria::{Criterion, Direction, ALL_CRITERIA};
+use crate::model::profile::{CompiledProfile, Side};
+use crate::model::scenario::Scenario;
+use crate::model::units::GRAVITY_MPS2;
+use crate::sim::dynamics::{self, Body};
+use crate::sim::error::SimulationError;
+use crate::sim::history::{self, History, Node};
+use crate::sim::integrator::{locate_crossing, rk4_step};
+use crate::sim::outcome::{
     CriterionResult, Crossing, EndReason, Outcome, Peaks, Range, SimulationResult,
 };
-use crate::profile::{CompiledProfile, Side};
-use crate::scenario::Scenario;
-use crate::trajectory::{Trajectory, STIFFNESS_MIN_THETA_RAD};
-use crate::units::GRAVITY_MPS2;
+use crate::sim::trajectory::{Trajectory, STIFFNESS_MIN_THETA_RAD};
 
 /// Crossings are located to a bracket narrower than this \[s\].
 pub const CROSSING_TOLERANCE_S: f64 = 1e-12;
@@ -148,11 +148,6 @@ impl<'a> Model<'a> {
             forward_limit_rad: s.criteria.forward_limit_rad,
             backward_limit_rad: s.criteria.backward_limit_rad,
         }
-    }
-
-    /// The pendulum constants.
-    pub fn body(&self) -> &Body {
-        &self.body
     }
 
     /// The ankle torques, θ̈ and the rate of the internal state at time `t` (one-sided
@@ -793,7 +788,7 @@ mod tests {
     /// that keeps every node.
     #[test]
     fn the_delay_line_forgets_what_no_query_reaches() {
-        let mut s = crate::reference::calibrated_balanced();
+        let mut s = crate::sim::reference::calibrated_balanced();
         s.duration_s = 500.0;
         if let crate::Profile::Trapezoid(t) = &mut s.profile {
             t.onset_s = 200.0;
@@ -801,7 +796,7 @@ mod tests {
         let mut ws = Workspace::default();
         let forgetting = simulate_in(&mut ws, &s, &RunOptions::default()).unwrap();
         assert!(
-            ws.history.nodes().len() < 2 * crate::history::FORGET_BATCH,
+            ws.history.nodes().len() < 2 * crate::sim::history::FORGET_BATCH,
             "{} nodes kept",
             ws.history.nodes().len()
         );

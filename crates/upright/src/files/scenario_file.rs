@@ -7,17 +7,17 @@
 //! defaults that depend on the passenger, and validate it. Every error names the
 //! file, the line where it can, the key, the value and the fix.
 
-use crate::ankle::Ankle;
-use crate::controller::{Activation, Controller, DelayedPd, ReportController};
-use crate::criteria::{Criteria, Criterion, ALL_CRITERIA};
-use crate::human_model::{HumanModel, HUMAN_MODELS};
-use crate::passenger::{
+use crate::files::profile_csv::read_csv_profile;
+use crate::model::ankle::Ankle;
+use crate::model::controller::{Activation, Controller, DelayedPd, ReportController};
+use crate::model::criteria::{Criteria, Criterion, ALL_CRITERIA};
+use crate::model::human_model::{HumanModel, HUMAN_MODELS};
+use crate::model::passenger::{
     Facing, Passenger, PassengerPreset, COM_HEIGHT_PER_STATURE, PASSENGER_PRESETS,
 };
-use crate::profile::{Profile, ProfilePreset, Samples, Step, Trapezoid, PROFILE_PRESETS};
-use crate::profile_csv::read_csv_profile;
-use crate::scenario::{default_duration_s, default_time_step_s, InitialState, Scenario};
-use crate::scenario_presets::{ScenarioPreset, SCENARIO_PRESETS};
+use crate::model::presets::{ScenarioPreset, SCENARIO_PRESETS};
+use crate::model::profile::{Profile, ProfilePreset, Samples, Step, Trapezoid, PROFILE_PRESETS};
+use crate::model::scenario::{default_duration_s, default_time_step_s, InitialState, Scenario};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 use toml::{Table, Value};
@@ -689,7 +689,7 @@ fn resolve(
     // Only `population` and `envelope --population` read [population], but a file is
     // valid or not whatever the command: `check` and `simulate` refuse a bad one too.
     if table.contains_key("population") {
-        crate::population::Population::from_scenario_table(table, &model).map_err(|e| {
+        crate::batch::population::Population::from_scenario_table(table, &model).map_err(|e| {
             let key = e.key.clone().unwrap_or_else(|| "population".into());
             let (line, message) = ctx.place(&key, e.message.clone());
             FileError {

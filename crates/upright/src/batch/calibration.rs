@@ -9,11 +9,11 @@
 //! to its box `[lo, hi]` by a smooth bijection so that the search is unconstrained.
 //! The whole fit is deterministic: the same dataset gives the same bits.
 
-use crate::error::SimulationError;
-use crate::outcome::Outcome;
-use crate::release::{lean_release, static_lean_limit_rad};
-use crate::scenario_file::{resolve_table, FileError, Override};
-use crate::simulation::{simulate_in, RunOptions, StopRule, Workspace};
+use crate::batch::release::{lean_release, static_lean_limit_rad};
+use crate::files::scenario_file::{resolve_table, FileError, Override};
+use crate::sim::error::SimulationError;
+use crate::sim::outcome::Outcome;
+use crate::sim::simulation::{simulate_in, RunOptions, StopRule, Workspace};
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
 use argmin::solver::neldermead::NelderMead;
 use rand::{RngExt, SeedableRng};
@@ -179,7 +179,7 @@ pub fn predict(
 
 /// Lean-and-release results already computed at this point, by resolved scenario:
 /// several observations of one experiment share one run of the protocol.
-type ReleaseCache = Vec<(crate::Scenario, crate::release::ReleaseReport)>;
+type ReleaseCache = Vec<(crate::Scenario, crate::batch::release::ReleaseReport)>;
 
 fn predict_cached(
     ws: &mut Workspace,
@@ -287,7 +287,7 @@ pub enum CalibrationError {
     /// A lean-and-release case could not be evaluated (no lean recovers, or the
     /// scenario is not a release test).
     #[error("{0}")]
-    Release(#[from] crate::release::ReleaseError),
+    Release(#[from] crate::batch::release::ReleaseError),
     /// The optimiser failed.
     #[error("the optimiser failed: {0}")]
     Optimiser(String),

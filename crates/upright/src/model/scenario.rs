@@ -1,12 +1,12 @@
 //! A scenario: everything one simulation needs, validated.
 
-use crate::ankle::Ankle;
-use crate::controller::{Controller, DelayedPd};
-use crate::criteria::Criteria;
-use crate::error::InvalidParameter;
-use crate::human_model::HumanModel;
-use crate::passenger::Passenger;
-use crate::profile::{Profile, ProfilePreset};
+use crate::model::ankle::Ankle;
+use crate::model::controller::{Controller, DelayedPd};
+use crate::model::criteria::Criteria;
+use crate::model::human_model::HumanModel;
+use crate::model::passenger::Passenger;
+use crate::model::profile::{Profile, ProfilePreset};
+use crate::sim::error::InvalidParameter;
 use serde::{Deserialize, Serialize};
 
 /// Default integration step \[s\]: 5 ms, or the feedback delay if that is shorter.

@@ -13,13 +13,13 @@
 //! same jerk (true of every case we checked, not proven); where that fails the
 //! answer is still a peak that holds, but not necessarily the largest.
 
-use crate::passenger::Facing;
-use crate::population::{Person, Population};
-use crate::profile::{Profile, Trapezoid};
-use crate::scenario::{default_duration_s, Scenario};
-use crate::scenario_file::LoadedScenario;
-use crate::simulation::Workspace;
-use crate::sweep::run_case;
+use crate::batch::population::{Person, Population};
+use crate::batch::sweep::run_case;
+use crate::files::scenario_file::LoadedScenario;
+use crate::model::passenger::Facing;
+use crate::model::profile::{Profile, Trapezoid};
+use crate::model::scenario::{default_duration_s, Scenario};
+use crate::sim::simulation::Workspace;
 use rayon::prelude::*;
 
 /// Bisection stops when the bracket is narrower than this \[m/s²\].

@@ -2,8 +2,8 @@
 //! per direction) that clamp the total ankle torque, and the foot's lever arms to
 //! toe and heel.
 
-use crate::human_model::HumanModel;
-use crate::passenger::Passenger;
+use crate::model::human_model::HumanModel;
+use crate::model::passenger::Passenger;
 use serde::{Deserialize, Serialize};
 
 /// Foot length per stature, 0.152 (Winter, *Biomechanics and Motor Control of

@@ -1,0 +1,28 @@
+//! Many cases at once: grids of scenario keys (sweeps), drawn populations, the
+//! tolerance envelope of braking pulses, the lean-release search and the
+//! calibration fit. Cases run on the rayon pool in chunks; each case is independent
+//! and reproducible from its index.
+
+pub(crate) mod calibration;
+pub(crate) mod envelope;
+pub(crate) mod population;
+pub(crate) mod release;
+pub(crate) mod sweep;
+
+pub use calibration::{
+    cross_validate, fit, predict, Case, Dataset, FreeKey, Observable, Prediction, Role,
+    OUTCOME_MARGIN_SD,
+};
+pub use envelope::{
+    bisect, check, envelope, pulse_scenario, EnvelopePoint, EnvelopeSpec, Motion, Subjects,
+    PEAK_TOLERANCE_MPS2,
+};
+pub use population::{
+    case_rng, wilson, GroupSummary, Population, Summary, QUANTILES, QUANTILE_BIN_S, Z_95,
+};
+pub use release::{lean_release, recovers, static_lean_limit_rad};
+pub use sweep::{
+    expand_profile_preset, grid_value, parse_range, read_peer_cases, run_case, run_chunked,
+    run_chunked_in, Axis, CaseError, CaseResult, Sweep, CHUNK_CASES, LARGE_SWEEP_CASES,
+    PEER_COLUMNS,
+};

@@ -1,0 +1,15 @@
+//! Files: the scenario TOML format (loading, `--set` overrides, writing a resolved
+//! scenario back out), acceleration logs in CSV, and calibration datasets. The
+//! model and the simulation take typed values; TOML and CSV stop here.
+
+pub(crate) mod calibration_file;
+pub(crate) mod profile_csv;
+pub(crate) mod scenario_dump;
+pub(crate) mod scenario_file;
+
+pub use calibration_file::{load_dataset, parse_free_key};
+pub use profile_csv::{parse_csv_profile, CsvError, ECHO_CHARS};
+pub use scenario_dump::scenario_to_table;
+pub use scenario_file::{
+    all_keys, load_file, load_str, resolve_table, FileError, LoadedScenario, Override,
+};
