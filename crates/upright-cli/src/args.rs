@@ -25,6 +25,10 @@ pub enum Command {
     Reproduce(ReproduceArgs),
     /// List the built-in passengers, profiles and scenarios.
     Presets,
+    /// List every scenario key: type, unit, valid range, default, source and meaning.
+    ///
+    /// Example: upright keys --section profile
+    Keys(KeysArgs),
     /// Validate a scenario file without running it.
     ///
     /// Example: upright check crates/upright/presets/default.toml
@@ -54,6 +58,18 @@ pub enum Command {
     ///
     /// Example: upright calibrate data/calibration/default.toml --output calibrated.toml
     Calibrate(CalibrateArgs),
+}
+
+/// Arguments of `upright keys`.
+#[derive(Debug, clap::Args)]
+pub struct KeysArgs {
+    /// Only the keys of this section (`passenger`, `profile`, …; `top` for the top
+    /// level). Example: --section model
+    #[arg(long, value_name = "SECTION")]
+    pub section: Option<String>,
+    /// Print the Markdown table that docs/scenario-format.md holds.
+    #[arg(long)]
+    pub markdown: bool,
 }
 
 /// Arguments of `upright release`.

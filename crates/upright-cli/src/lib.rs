@@ -39,6 +39,7 @@ fn dispatch(cli: &Cli) -> CliResult {
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Presets => commands::presets::run(),
+        Command::Keys(a) => commands::keys::run(a),
         Command::Check(a) => commands::check::run(a),
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Population(a) => commands::population::run(a),

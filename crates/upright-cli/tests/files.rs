@@ -81,3 +81,17 @@ fn check_reports_ok_and_the_model() {
     );
     assert!(out.contains("ok") && out.contains("delayed-pd"), "{out}");
 }
+
+/// `upright keys` lists every key of the registry, and one section on request; an
+/// unknown section is bad input that names the sections.
+#[test]
+fn keys_lists_the_registry() {
+    let all = stdout_of(upright().arg("keys"), 0);
+    for k in upright::files::keys::KEYS {
+        assert!(all.contains(k.name), "`upright keys` does not list {}", k.name);
+    }
+    let model = stdout_of(upright().args(["keys", "--section", "model"]), 0);
+    assert!(model.contains("model.delay_s") && !model.contains("passenger.mass_kg"));
+    let err = stderr_of(upright().args(["keys", "--section", "modle"]), 2);
+    assert!(err.contains("modle") && err.contains("model"), "{err}");
+}

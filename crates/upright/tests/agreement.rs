@@ -20,6 +20,8 @@ const TRAPEZOID: &str =
 const STEP: &str = "[profile]\nkind = \"step\"\nonset_s = 0.3\naccel_mps2 = -1.5\n";
 const SAMPLES: &str = "[profile]\nkind = \"samples\"\ntime_s = [0.0, 0.5, 1.0, 3.0]\naccel_mps2 = [0.0, 0.0, -2.0, -2.0]\n";
 const REPORT: &str = "[controller]\nkind = \"report\"\n";
+/// An explicit per-direction strength, which the loader lays over `max_torque_nm`.
+const PER_DIRECTION: &str = "preset = \"default\"\n[ankle]\nmax_plantarflexion_nm = 150\n";
 /// A CSV profile; the case sets `profile.csv` to another log.
 const CSV: &str = "[profile]\nkind = \"samples\"\ncsv = \"../../scenarios/bus-log.csv\"\n";
 
@@ -39,6 +41,7 @@ const CASES: &[(&str, &str, &str)] = &[
     (DEFAULT, "ankle.max_torque_nm", "120"),
     (DEFAULT, "ankle.max_torque_nm", "\"none\""),
     (DEFAULT, "ankle.max_plantarflexion_nm", "150"),
+    (PER_DIRECTION, "ankle.max_torque_nm", "120"),
     (DEFAULT, "ankle.max_dorsiflexion_nm", "60"),
     (DEFAULT, "ankle.foot_limits_torque", "true"),
     (DEFAULT, "ankle.toe_m", "0.18"),
@@ -192,8 +195,10 @@ fn neutral_axis(key: &str, s: &Scenario) -> Axis {
 #[test]
 fn every_key_is_covered() {
     for key in all_keys() {
-        let covered =
-            CASES.iter().any(|(_, k, _)| *k == key) || NOT_SET_HERE.iter().any(|(k, _)| *k == key);
+        // The population's own keys describe draws, not one passenger: tests/population.rs.
+        let covered = CASES.iter().any(|(_, k, _)| *k == key)
+            || NOT_SET_HERE.iter().any(|(k, _)| *k == key)
+            || key.starts_with("population.");
         assert!(
             covered,
             "`{key}` is a scenario key that no agreement case sets: add a case to CASES (or the reason to NOT_SET_HERE)"
@@ -300,37 +305,26 @@ fn simulate_sweep_envelope_and_population_agree_on_every_key() {
     }
 }
 
-/// docs/scenario-format.md, the contract, names every key of the loader in its
-/// table's section (`## \`[passenger]\``, or `## Top level`).
+/// docs/scenario-format.md, the contract, holds the registry's key reference as
+/// `upright keys --markdown` prints it: one definition of each key, so the doc
+/// cannot drift from the loader.
 #[test]
-fn the_format_doc_lists_every_key() {
+fn the_format_doc_holds_the_registry_table() {
     let doc = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../docs/scenario-format.md"
     ))
     .unwrap();
-    let section = |title: &str| -> String {
-        let start = doc
-            .find(&format!("\n## {title}\n"))
-            .unwrap_or_else(|| panic!("docs/scenario-format.md has no section `## {title}`"));
-        let rest = &doc[start + 1..];
-        let end = rest[3..].find("\n## ").map_or(rest.len(), |e| e + 3);
-        rest[..end].to_string()
-    };
-    for key in all_keys() {
-        match key.split_once('.') {
-            Some((table, leaf)) => {
-                let title = format!("`[{table}]`");
-                assert!(
-                    section(&title).contains(&format!("`{leaf}`")),
-                    "docs/scenario-format.md, section {title}, does not name `{key}`"
-                );
-            }
-            // A top-level value, or a table with its own section.
-            None if section("Top level").contains(&format!("`{key}`")) => {}
-            None => {
-                section(&format!("`[{key}]`"));
-            }
-        }
-    }
+    let begin = "<!-- keys:begin -->\n";
+    let start = doc
+        .find(begin)
+        .expect("docs/scenario-format.md has a keys:begin marker")
+        + begin.len();
+    let end = doc
+        .find("<!-- keys:end -->")
+        .expect("and a keys:end marker");
+    assert!(
+        doc[start..end] == upright::files::keys::markdown_table(),
+        "docs/scenario-format.md's key reference differs from the registry: regenerate it with `upright keys --markdown`"
+    );
 }

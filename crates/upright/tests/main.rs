@@ -16,5 +16,6 @@ mod faults;
 mod physics;
 mod physiology;
 mod properties;
+mod registry;
 mod sweep;
 mod validation;

@@ -3,6 +3,7 @@
 pub mod calibrate;
 pub mod check;
 pub mod envelope;
+pub mod keys;
 pub mod population;
 pub mod presets;
 pub mod release;

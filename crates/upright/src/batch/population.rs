@@ -26,6 +26,7 @@
 //! delay, gain, damping, foot), so a passenger does not depend on the thread count,
 //! on the other passengers, or on how many are drawn.
 
+use crate::files::keys;
 use crate::files::scenario_file::{did_you_mean, FileError};
 use crate::model::ankle::Ankle;
 use crate::model::controller::{Controller, DelayedPd};
@@ -420,26 +421,21 @@ impl Population {
     }
 }
 
-const POPULATION_KEYS: &[&str] = &[
-    "groups",
-    "facing_backward_share",
-    "gain_per_mgl",
-    "damping_per_mgl_s",
-    "foot_per_stature",
-    "stature_m",
-    "mass_kg",
-    "max_plantarflexion_nm",
-    "max_dorsiflexion_nm",
-    "delay_s",
-];
-const GROUP_KEYS: &[&str] = &[
-    "share",
-    "stature_m",
-    "mass_kg",
-    "max_plantarflexion_nm",
-    "max_dorsiflexion_nm",
-    "delay_s",
-];
+/// The keys of `[population]` (the registry's `population.*`).
+fn population_keys() -> Vec<&'static str> {
+    keys::section_keys("population", None)
+}
+
+/// The keys of a group table (the registry's `population.groups.*.…`).
+fn group_keys() -> Vec<&'static str> {
+    keys::section_keys("population.groups.*", None)
+}
+
+/// The distributions a group table and `[population]` both take: the group keys
+/// but `share`.
+fn group_fields() -> Vec<&'static str> {
+    group_keys().into_iter().filter(|k| *k != "share").collect()
+}
 
 fn check_keys(t: &Table, known: &[&str], path: &str) -> Result<(), FileError> {
     for k in t.keys() {
@@ -479,7 +475,7 @@ impl Population {
 
     /// Reads a `[population]` table.
     pub fn from_table(t: &Table, model: &HumanModel) -> Result<Population, FileError> {
-        check_keys(t, POPULATION_KEYS, "")?;
+        check_keys(t, &population_keys(), "")?;
         let mut p = Population::of_model(model);
         if let Some(v) = t.get("facing_backward_share") {
             let s = v.as_float().or(v.as_integer().map(|i| i as f64));
@@ -502,8 +498,8 @@ impl Population {
         }
         // Population-wide group fields.
         let mut common: Vec<(&str, Dist)> = Vec::new();
-        for k in &GROUP_KEYS[1..] {
-            if let Some(v) = t.get(*k) {
+        for k in group_fields() {
+            if let Some(v) = t.get(k) {
                 common.push((k, Dist::parse(k, v)?));
             }
         }
@@ -528,7 +524,7 @@ impl Population {
                 let g = g.as_table().ok_or_else(|| {
                     pop_err(&path, "is not a table".into(), "write it as a table")
                 })?;
-                check_keys(g, GROUP_KEYS, &path)?;
+                check_keys(g, &group_keys(), &path)?;
                 let mut group = match builtin_group(name, model) {
                     Some(b) => b,
                     None => {
@@ -570,8 +566,8 @@ impl Population {
                             )
                         })?;
                 }
-                for k in &GROUP_KEYS[1..] {
-                    if let Some(v) = g.get(*k) {
+                for k in group_fields() {
+                    if let Some(v) = g.get(k) {
                         let d = Dist::parse(&format!("{path}.{k}"), v)?;
                         set_field(&mut group, k, d);
                     }

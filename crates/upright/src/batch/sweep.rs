@@ -27,6 +27,7 @@
 //! trapezoid table when a `profile.*` key is varied, so `profile.peak_mps2` can be
 //! swept on `crates/upright/presets/default.toml`.
 
+use crate::files::keys::{self, Setter};
 use crate::files::scenario_file::{
     all_keys, did_you_mean, resolve_table, FileError, LoadedScenario, Override,
     DEFAULT_PROFILE_PRESET,
@@ -197,22 +198,63 @@ impl Axis {
     }
 }
 
-/// Keys that name a whole table, not a value.
+/// Keys a sweep cannot vary: whole tables, and the names and presets that only
+/// label a scenario or replace all of it.
 fn is_table_key(key: &str) -> bool {
-    matches!(
-        key,
-        "passenger"
-            | "ankle"
-            | "controller"
-            | "criteria"
-            | "profile"
-            | "initial"
-            | "population"
-            | "model"
-            | "preset"
-            | "name"
-            | "description"
-    )
+    matches!(key, "preset" | "name" | "description")
+        || keys::KEYS
+            .iter()
+            .any(|k| k.name == key && !k.ty.takes_a_value())
+}
+
+/// The registry's setter of `key`, when the base scenario's kinds take it and every
+/// value is of the setter's type (anything else goes through the resolver, which
+/// gives the proper error).
+fn fast_setter(key: &str, base: &Scenario, table: &Table, values: &[Value]) -> Option<Setter> {
+    // The resolver lays an explicit per-direction strength over `max_torque_nm`;
+    // setting both limits would undo that.
+    let ankle = table.get("ankle").and_then(Value::as_table);
+    let per_direction = ankle.is_some_and(|a| {
+        a.contains_key("max_plantarflexion_nm") || a.contains_key("max_dorsiflexion_nm")
+    });
+    if key == "ankle.max_torque_nm" && per_direction {
+        return None;
+    }
+    let profile_kind = match base.profile {
+        Profile::Trapezoid(_) => "trapezoid",
+        Profile::Step(_) => "step",
+        Profile::Samples(_) => "samples",
+    };
+    let controller_kind = match base.controller {
+        Controller::DelayedPd(_) => "delayed-pd",
+        Controller::Report(_) => "report",
+        Controller::None => "none",
+    };
+    let k = keys::find(key, Some(profile_kind), Some(controller_kind))?;
+    if !k.of_kind(Some(if k.section() == "profile" {
+        profile_kind
+    } else {
+        controller_kind
+    })) {
+        return None;
+    }
+    let setter = k.setter?;
+    let mut probe = base.clone();
+    values
+        .iter()
+        .all(|v| apply_setter(setter, &mut probe, v))
+        .then_some(setter)
+}
+
+/// Sets one value with a registry setter; `false` when the value is not of its type
+/// or the scenario's kinds do not take the key.
+fn apply_setter(setter: Setter, s: &mut Scenario, v: &Value) -> bool {
+    match (setter, v) {
+        (Setter::Number(f), Value::Float(x)) => f(s, *x),
+        (Setter::Number(f), Value::Integer(i)) => f(s, *i as f64),
+        (Setter::Text(f), Value::String(x)) => f(s, x),
+        _ => false,
+    }
 }
 
 /// Replaces a preset (or absent) profile by its trapezoid table, so its keys can
@@ -250,135 +292,10 @@ pub fn expand_profile_preset(table: &mut Table) {
     table.insert("profile".into(), Value::Table(p));
 }
 
-/// Keys set directly on a resolved scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Fast {
-    TrapOnset,
-    TrapJerk,
-    TrapPeak,
-    TrapHold,
-    StepOnset,
-    StepAccel,
-    StepDuration,
-    PdGain,
-    PdDamping,
-    PdDelay,
-    PdOnset,
-    PassiveK,
-    PassiveB,
-    MaxTorque,
-    Toe,
-    Heel,
-    ForwardLimit,
-    BackwardLimit,
-    Duration,
-    TimeStep,
-    Theta0,
-    Omega0,
-    Facing,
-}
-
-impl Fast {
-    fn of(key: &str, s: &Scenario) -> Option<Fast> {
-        use Fast::*;
-        let trap = matches!(s.profile, Profile::Trapezoid(_));
-        let step = matches!(s.profile, Profile::Step(_));
-        let pd = matches!(s.controller, Controller::DelayedPd(_));
-        Some(match key {
-            "profile.onset_s" if trap => TrapOnset,
-            "profile.jerk_mps3" if trap => TrapJerk,
-            "profile.peak_mps2" if trap => TrapPeak,
-            "profile.hold_s" if trap => TrapHold,
-            "profile.onset_s" if step => StepOnset,
-            "profile.accel_mps2" if step => StepAccel,
-            "profile.duration_s" if step => StepDuration,
-            "controller.gain_nm_per_rad" if pd => PdGain,
-            "controller.damping_nms_per_rad" if pd => PdDamping,
-            "controller.delay_s" if pd => PdDelay,
-            "controller.onset_s" if pd => PdOnset,
-            "ankle.passive_stiffness_nm_per_rad" => PassiveK,
-            "ankle.passive_damping_nms_per_rad" => PassiveB,
-            "ankle.max_torque_nm" => MaxTorque,
-            "ankle.toe_m" => Toe,
-            "ankle.heel_m" => Heel,
-            "criteria.forward_limit_deg" => ForwardLimit,
-            "criteria.backward_limit_deg" => BackwardLimit,
-            "duration_s" => Duration,
-            "time_step_s" => TimeStep,
-            "initial.theta_rad" => Theta0,
-            "initial.omega_radps" => Omega0,
-            "passenger.facing" => Facing,
-            _ => return None,
-        })
-    }
-
-    fn touches_profile(self) -> bool {
-        use Fast::*;
-        matches!(
-            self,
-            TrapOnset | TrapJerk | TrapPeak | TrapHold | StepOnset | StepAccel | StepDuration
-        )
-    }
-
-    /// A value this path can set (anything else goes through the resolver, which
-    /// gives the proper error).
-    fn accepts(self, v: &Value) -> bool {
-        match self {
-            Fast::Facing => matches!(v.as_str(), Some("forward" | "backward")),
-            _ => matches!(v, Value::Float(_) | Value::Integer(_)),
-        }
-    }
-
-    fn set(self, s: &mut Scenario, v: &Value) {
-        use Fast::*;
-        if self == Facing {
-            s.passenger.facing = if v.as_str() == Some("backward") {
-                crate::Facing::Backward
-            } else {
-                crate::Facing::Forward
-            };
-            return;
-        }
-        let x = match v {
-            Value::Float(f) => *f,
-            Value::Integer(i) => *i as f64,
-            _ => unreachable!("checked by accepts"),
-        };
-        match (self, &mut s.profile, &mut s.controller) {
-            (TrapOnset, Profile::Trapezoid(t), _) => t.onset_s = x,
-            (TrapJerk, Profile::Trapezoid(t), _) => t.jerk_mps3 = x,
-            (TrapPeak, Profile::Trapezoid(t), _) => t.peak_mps2 = x,
-            (TrapHold, Profile::Trapezoid(t), _) => t.hold_s = x,
-            (StepOnset, Profile::Step(p), _) => p.onset_s = x,
-            (StepAccel, Profile::Step(p), _) => p.accel_mps2 = x,
-            (StepDuration, Profile::Step(p), _) => p.duration_s = Some(x),
-            (PdGain, _, Controller::DelayedPd(pd)) => pd.gain_nm_per_rad = x,
-            (PdDamping, _, Controller::DelayedPd(pd)) => pd.damping_nms_per_rad = x,
-            (PdDelay, _, Controller::DelayedPd(pd)) => pd.delay_s = x,
-            (PdOnset, _, Controller::DelayedPd(pd)) => pd.onset_s = x,
-            (PassiveK, _, _) => s.ankle.passive_stiffness_nm_per_rad = x,
-            (PassiveB, _, _) => s.ankle.passive_damping_nms_per_rad = x,
-            (MaxTorque, _, _) => {
-                s.ankle.max_plantarflexion_nm = Some(x);
-                s.ankle.max_dorsiflexion_nm = Some(x);
-            }
-            (Toe, _, _) => s.ankle.toe_m = x,
-            (Heel, _, _) => s.ankle.heel_m = x,
-            (ForwardLimit, _, _) => s.criteria.forward_limit_rad = x.to_radians(),
-            (BackwardLimit, _, _) => s.criteria.backward_limit_rad = x.to_radians(),
-            (Duration, _, _) => s.duration_s = x,
-            (TimeStep, _, _) => s.time_step_s = x,
-            (Theta0, _, _) => s.initial.theta_rad = x,
-            (Omega0, _, _) => s.initial.omega_radps = x,
-            _ => unreachable!("Fast::of checked the variant"),
-        }
-    }
-}
-
 /// The fast path of a sweep: one setter per axis, and which defaults to re-derive.
 #[derive(Debug, Clone)]
 struct FastPlan {
-    setters: Vec<Fast>,
+    setters: Vec<Setter>,
     rederive_duration: bool,
     rederive_step: bool,
 }
@@ -501,16 +418,19 @@ impl Sweep {
         }
         let fast = axes
             .iter()
-            .map(|a| Fast::of(&a.key, &base).filter(|f| a.values.iter().all(|v| f.accepts(v))))
-            .collect::<Option<Vec<Fast>>>()
-            .map(|setters| FastPlan {
-                rederive_duration: !base_table.contains_key("duration_s")
-                    && !setters.contains(&Fast::Duration)
-                    && setters.iter().any(|f| f.touches_profile()),
-                rederive_step: !base_table.contains_key("time_step_s")
-                    && !setters.contains(&Fast::TimeStep)
-                    && setters.contains(&Fast::PdDelay),
-                setters,
+            .map(|a| fast_setter(&a.key, &base, &base_table, &a.values))
+            .collect::<Option<Vec<Setter>>>()
+            .map(|setters| {
+                let varies = |k: &str| axes.iter().any(|a| a.key == k);
+                FastPlan {
+                    rederive_duration: !base_table.contains_key("duration_s")
+                        && !varies("duration_s")
+                        && axes.iter().any(|a| a.key.starts_with("profile.")),
+                    rederive_step: !base_table.contains_key("time_step_s")
+                        && !varies("time_step_s")
+                        && varies("controller.delay_s"),
+                    setters,
+                }
             });
         Ok(Sweep {
             base_table,
@@ -574,7 +494,8 @@ impl Sweep {
             Some(plan) => {
                 let mut s = self.base.clone();
                 for ((f, a), i) in plan.setters.iter().zip(&self.axes).zip(self.indices(case)) {
-                    f.set(&mut s, &a.values[i]);
+                    let done = apply_setter(*f, &mut s, &a.values[i]);
+                    debug_assert!(done, "fast_setter checked the kinds");
                 }
                 if plan.rederive_duration {
                     s.duration_s = default_duration_s(&s.profile);

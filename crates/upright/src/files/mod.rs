@@ -3,11 +3,13 @@
 //! model and the simulation take typed values; TOML and CSV stop here.
 
 pub(crate) mod calibration_file;
+pub mod keys;
 pub(crate) mod profile_csv;
 pub(crate) mod scenario_dump;
 pub(crate) mod scenario_file;
 
 pub use calibration_file::{load_dataset, parse_free_key};
+pub use keys::{Key, KEYS};
 pub use profile_csv::{parse_csv_profile, CsvError, ECHO_CHARS};
 pub use scenario_dump::scenario_to_table;
 pub use scenario_file::{

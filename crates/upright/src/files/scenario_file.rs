@@ -7,6 +7,7 @@
 //! defaults that depend on the passenger, and validate it. Every error names the
 //! file, the line where it can, the key, the value and the fix.
 
+use crate::files::keys;
 use crate::files::profile_csv::read_csv_profile;
 use crate::model::ankle::Ankle;
 use crate::model::controller::{Activation, Controller, DelayedPd, ReportController};
@@ -359,116 +360,11 @@ fn show(v: &Value) -> String {
     }
 }
 
-const TOP_KEYS: &[&str] = &[
-    "preset",
-    "name",
-    "description",
-    "duration_s",
-    "time_step_s",
-    "measured_foot_off_s",
-    "passenger",
-    "ankle",
-    "controller",
-    "criteria",
-    "profile",
-    "initial",
-    "population",
-    "model",
-];
-const PASSENGER_KEYS: &[&str] = &[
-    "preset",
-    "mass_kg",
-    "com_height_m",
-    "stature_m",
-    "inertia_com_kgm2",
-    "facing",
-];
-const ANKLE_KEYS: &[&str] = &[
-    "passive_stiffness_nm_per_rad",
-    "passive_damping_nms_per_rad",
-    "max_torque_nm",
-    "max_plantarflexion_nm",
-    "max_dorsiflexion_nm",
-    "foot_limits_torque",
-    "toe_m",
-    "heel_m",
-];
-const MODEL_KEYS: &[&str] = &[
-    "name",
-    "gain_per_mgl",
-    "damping_per_mgl_s",
-    "delay_s",
-    "passive_stiffness_per_mgl",
-    "passive_damping_per_mgl_s",
-    "max_plantarflexion_nm",
-    "max_dorsiflexion_nm",
-    "activation_radps",
-    "activation_damping_ratio",
-    "lean_weight",
-    "lean_time_constant_s",
-    "gain_growth_per_rad",
-    "accel_gain_per_mgl_s2",
-    "foot_limits_torque",
-];
-const PD_KEYS: &[&str] = &[
-    "kind",
-    "gain_nm_per_rad",
-    "damping_nms_per_rad",
-    "delay_s",
-    "onset_s",
-    "lean_weight",
-    "accel_gain_nms2_per_rad",
-];
-const REPORT_KEYS: &[&str] = &[
-    "kind",
-    "reaction_time_s",
-    "proportional_gain_nm_per_rad2",
-    "predictive_gain_nm_per_rad2",
-    "horizon_s",
-];
-const CRITERIA_KEYS: &[&str] = &["use", "forward_limit_deg", "backward_limit_deg"];
-const TRAPEZOID_KEYS: &[&str] = &["kind", "onset_s", "jerk_mps3", "peak_mps2", "hold_s"];
-const STEP_KEYS: &[&str] = &["kind", "onset_s", "accel_mps2", "duration_s"];
-const SAMPLES_KEYS: &[&str] = &["kind", "time_s", "accel_mps2", "csv"];
-const PRESET_KEYS: &[&str] = &["kind", "name"];
-/// A profile preset also takes the trapezoid's keys, to override its values.
-const PRESET_OVERRIDE_KEYS: &[&str] = &[
-    "kind",
-    "name",
-    "onset_s",
-    "jerk_mps3",
-    "peak_mps2",
-    "hold_s",
-];
-const INITIAL_KEYS: &[&str] = &["theta_rad", "omega_radps", "ankle_torque_nm"];
-
 /// Every key of the format, dotted, for "did you mean" across sections.
 pub fn all_keys() -> Vec<String> {
-    let mut keys: Vec<String> = TOP_KEYS.iter().map(|k| k.to_string()).collect();
-    for (section, list) in [
-        ("passenger", PASSENGER_KEYS),
-        ("ankle", ANKLE_KEYS),
-        ("controller", PD_KEYS),
-        ("controller", REPORT_KEYS),
-        ("criteria", CRITERIA_KEYS),
-        ("profile", TRAPEZOID_KEYS),
-        ("profile", STEP_KEYS),
-        ("profile", SAMPLES_KEYS),
-        ("profile", PRESET_KEYS),
-        ("initial", INITIAL_KEYS),
-        ("model", MODEL_KEYS),
-    ] {
-        for k in list {
-            let dotted = format!("{section}.{k}");
-            if !keys.contains(&dotted) {
-                keys.push(dotted);
-            }
-        }
-    }
-    keys
+    keys::dotted_names().into_iter().map(String::from).collect()
 }
 
-/// Edit distance, for "did you mean".
 fn levenshtein(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut prev: Vec<usize> = (0..=b.len()).collect();
@@ -681,7 +577,7 @@ fn resolve(
         path: "",
         table,
     };
-    top.check_keys(TOP_KEYS, "a scenario file")?;
+    top.check_keys(&keys::section_keys("", None), "a scenario file")?;
     top.str("name")?;
     top.str("description")?;
     let (passenger, passenger_label) = resolve_passenger(ctx, section(ctx, table, "passenger")?)?;
@@ -712,7 +608,7 @@ fn resolve(
     let initial = match section(ctx, table, "initial")? {
         None => InitialState::default(),
         Some(s) => {
-            s.check_keys(INITIAL_KEYS, "[initial]")?;
+            s.check_keys(&keys::section_keys("initial", None), "[initial]")?;
             InitialState {
                 theta_rad: s.f64("theta_rad")?.unwrap_or(0.0),
                 omega_radps: s.f64("omega_radps")?.unwrap_or(0.0),
@@ -778,7 +674,7 @@ fn resolve_passenger(ctx: &Ctx, s: Option<Section>) -> Result<(Passenger, String
     let Some(s) = s else {
         return Ok((default.passenger(), default.name.to_string()));
     };
-    s.check_keys(PASSENGER_KEYS, "[passenger]")?;
+    s.check_keys(&keys::section_keys("passenger", None), "[passenger]")?;
     let preset = match s.str("preset")? {
         None => default,
         Some(name) => PassengerPreset::find(name).ok_or_else(|| {
@@ -799,6 +695,14 @@ fn resolve_passenger(ctx: &Ctx, s: Option<Section>) -> Result<(Passenger, String
     let mass = s.f64("mass_kg")?;
     let com = s.f64("com_height_m")?;
     let stature = s.f64("stature_m")?;
+    // Checked before the CoM height is derived from it, so the error names it.
+    if let Some(h) = stature.filter(|h| !(h.is_finite() && *h > 0.0)) {
+        return Err(s.err(
+            "stature_m",
+            format!("{h} must be greater than 0"),
+            "a stature in m, e.g. 1.753",
+        ));
+    }
     let mass_kg = mass.unwrap_or(preset.mass_kg);
     let com_height_m = com
         .or(stature.map(|h| COM_HEIGHT_PER_STATURE * h))
@@ -839,7 +743,7 @@ fn resolve_model(s: Option<Section>) -> Result<HumanModel, FileError> {
     let Some(s) = s else {
         return Ok(HumanModel::default());
     };
-    s.check_keys(MODEL_KEYS, "[model]")?;
+    s.check_keys(&keys::section_keys("model", None), "[model]")?;
     let mut m = match s.str("name")? {
         None => HumanModel::default(),
         Some(name) => HumanModel::find(name).ok_or_else(|| {
@@ -913,6 +817,18 @@ fn resolve_model(s: Option<Section>) -> Result<HumanModel, FileError> {
             return Err(s.err(k, format!("{v} is out of range"), &format!("give {fix}")));
         }
     }
+    for (k, v) in [
+        ("max_plantarflexion_nm", m.max_plantarflexion_nm),
+        ("max_dorsiflexion_nm", m.max_dorsiflexion_nm),
+    ] {
+        if let Some(t) = v.filter(|t| !(t.is_finite() && *t > 0.0)) {
+            return Err(s.err(
+                k,
+                format!("{t} must be greater than 0"),
+                "a strength limit in N·m, e.g. 200, or \"none\" for no limit",
+            ));
+        }
+    }
     if m != before {
         m.name = format!("{} (modified)", before.name);
     }
@@ -926,7 +842,7 @@ fn resolve_ankle(
 ) -> Result<Ankle, FileError> {
     let mut a = Ankle::of_model(model, passenger);
     let Some(s) = s else { return Ok(a) };
-    s.check_keys(ANKLE_KEYS, "[ankle]")?;
+    s.check_keys(&keys::section_keys("ankle", None), "[ankle]")?;
     if let Some(v) = s.f64("passive_stiffness_nm_per_rad")? {
         a.passive_stiffness_nm_per_rad = v;
     }
@@ -973,11 +889,17 @@ fn resolve_controller(
     };
     match s.str("kind")?.unwrap_or("delayed-pd") {
         "none" => {
-            s.check_keys(&["kind"], "[controller] with kind = \"none\"")?;
+            s.check_keys(
+                &keys::section_keys("controller", Some("none")),
+                "[controller] with kind = \"none\"",
+            )?;
             Ok(Controller::None)
         }
         "delayed-pd" => {
-            s.check_keys(PD_KEYS, "[controller] with kind = \"delayed-pd\"")?;
+            s.check_keys(
+                &keys::section_keys("controller", Some("delayed-pd")),
+                "[controller] with kind = \"delayed-pd\"",
+            )?;
             let d = DelayedPd::of_model(model, passenger);
             Ok(Controller::DelayedPd(DelayedPd {
                 gain_nm_per_rad: s.f64("gain_nm_per_rad")?.unwrap_or(d.gain_nm_per_rad),
@@ -994,7 +916,10 @@ fn resolve_controller(
             }))
         }
         "report" => {
-            s.check_keys(REPORT_KEYS, "[controller] with kind = \"report\"")?;
+            s.check_keys(
+                &keys::section_keys("controller", Some("report")),
+                "[controller] with kind = \"report\"",
+            )?;
             let d = ReportController::default();
             Ok(Controller::Report(ReportController {
                 reaction_time_s: s.f64("reaction_time_s")?.unwrap_or(d.reaction_time_s),
@@ -1018,7 +943,7 @@ fn resolve_controller(
 fn resolve_criteria(s: Option<Section>) -> Result<Criteria, FileError> {
     let mut c = Criteria::default();
     let Some(s) = s else { return Ok(c) };
-    s.check_keys(CRITERIA_KEYS, "[criteria]")?;
+    s.check_keys(&keys::section_keys("criteria", None), "[criteria]")?;
     let names = || {
         ALL_CRITERIA
             .iter()
@@ -1098,7 +1023,10 @@ fn resolve_profile(
     })?;
     match kind {
         "trapezoid" => {
-            s.check_keys(TRAPEZOID_KEYS, "[profile] with kind = \"trapezoid\"")?;
+            s.check_keys(
+                &keys::section_keys("profile", Some("trapezoid")),
+                "[profile] with kind = \"trapezoid\"",
+            )?;
             let t = Trapezoid {
                 onset_s: s.f64("onset_s")?.unwrap_or(0.0),
                 jerk_mps3: s.required_f64("jerk_mps3", "a trapezoid")?,
@@ -1112,7 +1040,10 @@ fn resolve_profile(
             Ok((Profile::Trapezoid(t), label))
         }
         "step" => {
-            s.check_keys(STEP_KEYS, "[profile] with kind = \"step\"")?;
+            s.check_keys(
+                &keys::section_keys("profile", Some("step")),
+                "[profile] with kind = \"step\"",
+            )?;
             let st = Step {
                 onset_s: s.f64("onset_s")?.unwrap_or(0.0),
                 accel_mps2: s.required_f64("accel_mps2", "a step")?,
@@ -1122,7 +1053,10 @@ fn resolve_profile(
             Ok((Profile::Step(st), label))
         }
         "samples" => {
-            s.check_keys(SAMPLES_KEYS, "[profile] with kind = \"samples\"")?;
+            s.check_keys(
+                &keys::section_keys("profile", Some("samples")),
+                "[profile] with kind = \"samples\"",
+            )?;
             let csv = s.str("csv")?;
             let (t, a) = (s.f64_array("time_s")?, s.f64_array("accel_mps2")?);
             match (csv, t, a) {
@@ -1163,7 +1097,10 @@ fn resolve_profile(
         "preset" => {
             // A preset's trapezoid values may be overridden key by key, as a passenger
             // preset's may: `--set profile.peak_mps2=-2.0` on a preset profile.
-            s.check_keys(PRESET_OVERRIDE_KEYS, "[profile] with kind = \"preset\"")?;
+            s.check_keys(
+                &keys::section_keys("profile", Some("preset")),
+                "[profile] with kind = \"preset\"",
+            )?;
             let name = s.str("name")?.ok_or_else(|| {
                 s.err(
                     "name",

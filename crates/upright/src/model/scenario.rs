@@ -203,6 +203,11 @@ impl Scenario {
                     "a feedback delay in s, e.g. 0.1",
                 )?;
                 non_negative("controller.onset_s", pd.onset_s, "a time in s, 0 or later")?;
+                non_negative(
+                    "controller.accel_gain_nms2_per_rad",
+                    pd.accel_gain_nms2_per_rad,
+                    "use 0 (no acceleration feedback, the default) or more, in N·m·s²/rad",
+                )?;
                 finite(
                     "controller.lean_weight",
                     pd.lean_weight,

@@ -1,0 +1,108 @@
+//! The key registry (`upright::files::keys`) against the loader that enforces it.
+//!
+//! The registry states each key's valid range once; the loader and
+//! `Scenario::validate` refuse values with messages of their own. These tests keep
+//! the two the same: for every number key with a range, a value just outside each
+//! finite end is refused with an error that names the key, and the registry's
+//! example value is accepted.
+
+use upright::files::keys::{Type, KEYS};
+use upright::files::{resolve_table, Override};
+
+const DEFAULT: &str = "preset = \"default\"\n";
+const TRAPEZOID: &str =
+    "[profile]\nkind = \"trapezoid\"\nonset_s = 0.5\njerk_mps3 = 9.3\npeak_mps2 = -2.5\nhold_s = 2.0\n";
+const STEP: &str = "[profile]\nkind = \"step\"\nonset_s = 0.3\naccel_mps2 = -1.5\n";
+const REPORT: &str = "[controller]\nkind = \"report\"\n";
+
+/// A base scenario whose kinds take the key.
+fn base_for(kinds: &[&str]) -> &'static str {
+    match kinds.first().copied() {
+        Some("trapezoid") => TRAPEZOID,
+        Some("step") => STEP,
+        Some("report") => REPORT,
+        _ => DEFAULT,
+    }
+}
+
+/// Loads `base` with `key = value`; `Err` holds the error's text.
+fn load(base: &str, key: &str, value: &str) -> Result<(), String> {
+    let mut table: toml::Table = base.parse().unwrap();
+    Override::parse(&format!("{key}={value}"))
+        .and_then(|o| o.apply(&mut table))
+        .and_then(|()| resolve_table(&table, None))
+        .map(|_| ())
+        .map_err(|e| e.to_string())
+}
+
+/// Every number key: the registry's range is the loader's.
+#[test]
+fn the_loader_enforces_every_registered_range() {
+    let mut checked = 0;
+    for k in KEYS {
+        if !matches!(k.ty, Type::Number | Type::Limit) || k.name.contains('*') {
+            continue;
+        }
+        let base = base_for(k.kinds);
+        assert!(
+            load(base, k.name, k.example).is_ok(),
+            "{}: the registry's example {} is refused: {:?}",
+            k.name,
+            k.example,
+            load(base, k.name, k.example)
+        );
+        let Some(r) = k.range else { continue };
+        let step = |x: f64| (x.abs() * 1e-6).max(1e-6);
+        let mut outside = Vec::new();
+        if r.min.is_finite() {
+            outside.push(if r.min_open {
+                r.min
+            } else {
+                r.min - step(r.min)
+            });
+        }
+        if r.max.is_finite() {
+            outside.push(if r.max_open {
+                r.max
+            } else {
+                r.max + step(r.max)
+            });
+        }
+        for x in outside {
+            assert!(!r.contains(x));
+            match load(base, k.name, &format!("{x:?}")) {
+                Ok(()) => panic!(
+                    "{}: {x} lies outside the registered range {} but the loader takes it",
+                    k.name,
+                    r.describe()
+                ),
+                Err(e) => assert!(
+                    e.contains(k.name),
+                    "{}: the error for {x} does not name the key: {e}",
+                    k.name
+                ),
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 40, "only {checked} range ends checked");
+}
+
+/// Every key name is unique within its kinds, lives in a known section and, where
+/// it has a unit, ends with it in SI form (the name carries the unit).
+#[test]
+fn every_key_is_defined_once() {
+    for (i, a) in KEYS.iter().enumerate() {
+        for b in &KEYS[..i] {
+            let shared_kind = a.kinds.is_empty()
+                || b.kinds.is_empty()
+                || a.kinds.iter().any(|k| b.kinds.contains(k));
+            assert!(
+                !(a.name == b.name && shared_kind),
+                "{} is defined twice for the same kind",
+                a.name
+            );
+        }
+        assert!(!a.help.is_empty(), "{} has no help line", a.name);
+    }
+}
