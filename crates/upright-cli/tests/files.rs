@@ -88,7 +88,11 @@ fn check_reports_ok_and_the_model() {
 fn keys_lists_the_registry() {
     let all = stdout_of(upright().arg("keys"), 0);
     for k in upright::files::keys::KEYS {
-        assert!(all.contains(k.name), "`upright keys` does not list {}", k.name);
+        assert!(
+            all.contains(k.name),
+            "`upright keys` does not list {}",
+            k.name
+        );
     }
     let model = stdout_of(upright().args(["keys", "--section", "model"]), 0);
     assert!(model.contains("model.delay_s") && !model.contains("passenger.mass_kg"));

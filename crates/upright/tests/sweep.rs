@@ -256,13 +256,13 @@ fn peer_case_file_is_read_in_column_order() {
     let dir = std::env::temp_dir().join(format!("upright-peer-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("cases.csv");
-    let header = upright::batch::PEER_COLUMNS.join(",");
+    let header = upright::files::PEER_COLUMNS.join(",");
     std::fs::write(
         &path,
         format!("{header}\n77.3,1.0079,6.5,-1,76.4,48.9,200.0,0.2132,0.0533,1100.0,527.0,0.1,0.5,9.3,-2.5,2.0,5.0,0.001,10.0,8.0\n"),
     )
     .unwrap();
-    let cases = upright::batch::read_peer_cases(&path).unwrap();
+    let cases = upright::files::read_peer_cases(&path).unwrap();
     std::fs::remove_dir_all(&dir).ok();
     assert_eq!(cases.len(), 1);
     let c = &cases[0];

@@ -20,7 +20,8 @@ use crate::plot_sweep;
 use anyhow::Context;
 use std::path::Path;
 use toml::Value;
-use upright::batch::{read_peer_cases, run_case, Axis, Sweep};
+use upright::batch::{run_case, Axis, Sweep};
+use upright::files::read_peer_cases;
 use upright::Workspace;
 
 /// A `--vary` value as CSV text.

@@ -22,7 +22,6 @@ pub use population::{
 };
 pub use release::{lean_release, recovers, static_lean_limit_rad};
 pub use sweep::{
-    expand_profile_preset, grid_value, parse_range, read_peer_cases, run_case, run_chunked,
-    run_chunked_in, Axis, CaseError, CaseResult, Sweep, CHUNK_CASES, LARGE_SWEEP_CASES,
-    PEER_COLUMNS,
+    expand_profile_preset, grid_value, parse_range, run_case, run_chunked, run_chunked_in, Axis,
+    CaseError, CaseResult, Sweep, CHUNK_CASES, LARGE_SWEEP_CASES,
 };

@@ -4,12 +4,14 @@
 
 pub(crate) mod calibration_file;
 pub mod keys;
+pub(crate) mod peer_cases;
 pub(crate) mod profile_csv;
 pub(crate) mod scenario_dump;
 pub(crate) mod scenario_file;
 
 pub use calibration_file::{load_dataset, parse_free_key};
 pub use keys::{Key, KEYS};
+pub use peer_cases::{peer_case_scenario, read_peer_cases, PEER_COLUMNS};
 pub use profile_csv::{parse_csv_profile, CsvError, ECHO_CHARS};
 pub use scenario_dump::scenario_to_table;
 pub use scenario_file::{
