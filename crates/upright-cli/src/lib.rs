@@ -2,33 +2,25 @@
 //! and figures. No physics here; it all lives in the `upright` library crate.
 
 #[macro_use]
-pub mod out;
+pub mod output;
 pub mod args;
-pub mod atomic;
 pub mod batch;
 pub mod commands;
 pub mod error;
-pub mod limits;
 pub mod load;
-pub mod numbers;
 pub mod plot;
-pub mod plot_sweep;
-pub mod provenance;
-pub mod signals;
-pub mod summary;
-pub mod trajectory_csv;
 
 use args::{Cli, Command};
 use error::{CliError, CliResult};
 
 /// Runs a parsed command line. Its output files are renamed into place together
-/// when it succeeds, and none of them when it fails (crate::atomic).
+/// when it succeeds, and none of them when it fails (crate::output::atomic).
 pub fn run(cli: &Cli) -> CliResult {
-    signals::install();
+    batch::signals::install();
     match dispatch(cli) {
-        Ok(()) => atomic::commit().map_err(CliError::Other),
+        Ok(()) => output::atomic::commit().map_err(CliError::Other),
         Err(e) => {
-            atomic::rollback();
+            output::atomic::rollback();
             Err(e)
         }
     }

@@ -3,7 +3,7 @@
 //! through here, so one scenario gives one answer whatever the command.
 
 use crate::error::{CliError, CliResult};
-use crate::numbers::num;
+use crate::output::numbers::num;
 use upright::batch::Population;
 use upright::files::{load_file, load_str, LoadedScenario, Override};
 
@@ -46,8 +46,8 @@ pub fn load(
     }
     let loaded = match scenario {
         // A `--json` result: its resolved scenario, rerun (--set applies on top).
-        Some(path) if crate::provenance::is_run_file(path) => {
-            let text = crate::provenance::scenario_of_run_file(path)?;
+        Some(path) if crate::output::provenance::is_run_file(path) => {
+            let text = crate::output::provenance::scenario_of_run_file(path)?;
             load_str(&text, Some(path), &overrides)?
         }
         Some(path) => load_file(path, &overrides)?,

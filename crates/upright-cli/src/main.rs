@@ -15,7 +15,7 @@ fn main() {
         Err(e) => {
             let code = e.exit_code();
             if let Err(io) = e.print() {
-                if let Err(e) = upright_cli::out::stdout_error(io) {
+                if let Err(e) = upright_cli::output::streams::stdout_error(io) {
                     errln!("error: {e}");
                     std::process::exit(1);
                 }

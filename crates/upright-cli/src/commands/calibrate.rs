@@ -1,8 +1,8 @@
 //! `upright calibrate`: fit scenario keys to a calibration dataset.
 
 use crate::args::CalibrateArgs;
-use crate::atomic::write_atomic;
 use crate::error::{CliError, CliResult};
+use crate::output::atomic::write_atomic;
 use upright::batch::{cross_validate, fit, FreeKey, Prediction, Role};
 use upright::files::{load_dataset, parse_free_key};
 
@@ -90,7 +90,7 @@ pub fn run(args: &CalibrateArgs) -> CliResult {
         .collect();
     let base_model = models.first().copied().flatten().cloned();
     if let Some(out) = &args.output {
-        crate::atomic::check_file("--output", out)?;
+        crate::output::atomic::check_file("--output", out)?;
         if models.iter().any(|m| *m != base_model.as_ref()) {
             return Err(CliError::Input(format!(
                 "--output {}: the fit cases use different [model] tables, so no one overlay rebuilds the fitted model\n  fix: give every fit case the same [model] table, or run without --output",

@@ -2,7 +2,7 @@
 
 use crate::args::CheckArgs;
 use crate::error::CliResult;
-use crate::summary::describe_model;
+use crate::output::summary::describe_model;
 
 /// Runs the command.
 pub fn run(args: &CheckArgs) -> CliResult {
@@ -27,8 +27,8 @@ pub fn run(args: &CheckArgs) -> CliResult {
             .map(|c| c.name())
             .collect::<Vec<_>>()
             .join(", "),
-        crate::numbers::num(s.duration_s),
-        crate::numbers::num(s.time_step_s)
+        crate::output::numbers::num(s.duration_s),
+        crate::output::numbers::num(s.time_step_s)
     )?;
     Ok(())
 }

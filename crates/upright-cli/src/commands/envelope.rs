@@ -3,12 +3,13 @@
 //! population sample) balanced, by bisection to 0.01 m/s² (upright::envelope).
 
 use crate::args::EnvelopeArgs;
-use crate::atomic::write_atomic;
 use crate::batch::{load_base, pool};
 use crate::error::{CliError, CliResult};
 use crate::load::load_population;
-use crate::numbers::num;
-use crate::plot_sweep;
+use crate::output::atomic::write_atomic;
+use crate::output::csv::row;
+use crate::output::numbers::num;
+use crate::plot;
 use anyhow::Context;
 use std::time::Instant;
 use upright::batch::{check, envelope, EnvelopePoint, EnvelopeSpec, Subjects};
@@ -18,15 +19,21 @@ use upright::batch::{grid_value, parse_range};
 /// simulated (the point is then incomplete); `unsafe_peak_mps2 = 0` means balance is
 /// lost even without a pulse.
 pub fn envelope_csv(points: &[EnvelopePoint]) -> String {
-    let mut out = String::from(
-        "jerk_mps3,motion,facing,max_peak_mps2,unsafe_peak_mps2,share_balanced,simulations,error\n",
-    );
+    let mut out = row([
+        "jerk_mps3",
+        "motion",
+        "facing",
+        "max_peak_mps2",
+        "unsafe_peak_mps2",
+        "share_balanced",
+        "simulations",
+        "error",
+    ]);
     for p in points {
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{},{}\n",
+        out.push_str(&row([
             num(p.jerk_mps3),
-            p.motion.name(),
-            p.facing.name(),
+            p.motion.name().to_string(),
+            p.facing.name().to_string(),
             num(p.max_peak_mps2),
             p.unsafe_peak_mps2.map(num).unwrap_or_default(),
             if p.share_balanced.is_finite() {
@@ -34,20 +41,11 @@ pub fn envelope_csv(points: &[EnvelopePoint]) -> String {
             } else {
                 String::new()
             },
-            p.simulations,
-            p.error.as_deref().map(csv_field).unwrap_or_default()
-        ));
+            p.simulations.to_string(),
+            p.error.clone().unwrap_or_default(),
+        ]));
     }
     out
-}
-
-/// A CSV field: quoted, with quotes doubled, when it holds a comma, quote or newline.
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }
 
 /// Runs the command.
@@ -60,7 +58,7 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
     })?;
     // Count before allocating: COUNT jerks × 4 curves × the passengers.
     let passengers = if args.population.is_some() { args.n } else { 1 };
-    crate::limits::check_count(
+    crate::batch::limits::check_count(
         u128::from(count) * 4 * u128::from(passengers),
         args.yes,
         &format!(
@@ -69,7 +67,7 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
         ),
         "use fewer jerks or a smaller --n",
     )?;
-    let mut jerks = crate::limits::vec_for(count, &format!("--jerk {}", args.jerk))?;
+    let mut jerks = crate::batch::limits::vec_for(count, &format!("--jerk {}", args.jerk))?;
     jerks.extend((0..count).map(|i| grid_value(start, end, count, i)));
     let pool = pool(args.run.threads)?;
     let loaded = load_base(args.scenario.as_deref(), &args.run)?;
@@ -84,7 +82,7 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
             if !(share > 0.0 && share <= 1.0) {
                 return Err(CliError::Input(format!(
                     "--population {}: not a share\n  fix: give the share that must keep balance, 0 < SHARE ≤ 1, e.g. --population 0.95",
-                    crate::numbers::shown(share)
+                    crate::output::numbers::shown(share)
                 )));
             }
             if args.n == 0 {
@@ -160,9 +158,9 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
             "share": share, "n": args.n, "seed": args.seed, "groups": args.group,
         }),
     };
-    crate::provenance::write_meta(
+    crate::output::provenance::write_meta(
         args.run.output.as_deref(),
-        &crate::provenance::meta(
+        &crate::output::provenance::meta(
             "envelope",
             &loaded,
             points.len() as u64,
@@ -174,7 +172,7 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
     )?;
     if let Some(dir) = &args.run.plot {
         let subtitle = format!("largest peak that keeps {who} balanced (bisection to 0.01 m/s²)");
-        let written = plot_sweep::write_envelope(dir, &loaded.name, &subtitle, &points)
+        let written = plot::sweep::write_envelope(dir, &loaded.name, &subtitle, &points)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
         errln!("wrote {} figures to {}", written.len(), dir.display());
     }

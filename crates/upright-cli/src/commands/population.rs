@@ -3,41 +3,52 @@
 //! quantiles). Rows stream like `upright sweep`'s (crate::batch).
 
 use crate::args::PopulationArgs;
-use crate::atomic::write_atomic;
 use crate::batch::{
-    exit_if_interrupted, field, load_base, outcome_fields, pool, stream_rows, Tally,
-    OUTCOME_COLUMNS,
+    exit_if_interrupted, load_base, outcome_fields, pool, stream_rows, Tally, OUTCOME_COLUMNS,
 };
 use crate::error::{CliError, CliResult};
 use crate::load::load_population;
-use crate::numbers::num;
+use crate::output::atomic::write_atomic;
+use crate::output::csv::field;
+use crate::output::csv::row;
+use crate::output::numbers::num;
 use anyhow::Context;
 use upright::batch::run_case;
 use upright::batch::{GroupSummary, Summary, QUANTILES};
 
 /// The summary as CSV.
 pub fn summary_csv(lines: &[GroupSummary]) -> String {
-    let mut out = String::from("group,n,lost,invalid,share_lost,ci95_low,ci95_high");
+    let mut header: Vec<String> = [
+        "group",
+        "n",
+        "lost",
+        "invalid",
+        "share_lost",
+        "ci95_low",
+        "ci95_high",
+    ]
+    .map(String::from)
+    .to_vec();
     for q in QUANTILES {
-        out.push_str(&format!(",foot_off_q{:02}_s", (q * 100.0).round() as u32));
+        header.push(format!("foot_off_q{:02}_s", (q * 100.0).round() as u32));
     }
-    out.push('\n');
+    let mut out = row(header);
     for l in lines {
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{}",
-            field(&l.group),
-            l.n,
-            l.lost,
-            l.invalid,
+        let mut fields = vec![
+            l.group.clone(),
+            l.n.to_string(),
+            l.lost.to_string(),
+            l.invalid.to_string(),
             num(l.share_lost),
             num(l.ci_95.0),
-            num(l.ci_95.1)
-        ));
-        for q in l.foot_off_quantiles_s {
-            out.push(',');
-            out.push_str(&q.map(num).unwrap_or_default());
-        }
-        out.push('\n');
+            num(l.ci_95.1),
+        ];
+        fields.extend(
+            l.foot_off_quantiles_s
+                .iter()
+                .map(|q| q.map(num).unwrap_or_default()),
+        );
+        out.push_str(&row(fields));
     }
     out
 }
@@ -79,7 +90,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
             "--n 0: no passengers to draw\n  fix: give --n 1 or more, e.g. --n 10000".into(),
         ));
     }
-    crate::limits::check_count(
+    crate::batch::limits::check_count(
         args.n.into(),
         args.yes,
         &format!("--n {}: the population has", args.n),
@@ -89,7 +100,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
     let loaded = load_base(args.scenario.as_deref(), &args.run)?;
     let population = load_population(&loaded, &args.group)?;
     if let Some(path) = &args.summary {
-        crate::atomic::check_file("--summary", path)?;
+        crate::output::atomic::check_file("--summary", path)?;
     }
     let base = &loaded.scenario;
     let names = population.group_names();
@@ -147,9 +158,9 @@ pub fn run(args: &PopulationArgs) -> CliResult {
         write_atomic(path, summary_csv(&lines).as_bytes())
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    crate::provenance::write_meta(
+    crate::output::provenance::write_meta(
         args.run.output.as_deref(),
-        &crate::provenance::meta(
+        &crate::output::provenance::meta(
             "population",
             &loaded,
             args.n,
@@ -163,7 +174,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
             "{} passengers, seed {}: foot-off time 5/25/50/75/95 % (box) and share lost with its 95 % interval",
             args.n, args.seed
         );
-        let written = crate::plot_sweep::write_population(dir, &loaded.name, &subtitle, &lines)
+        let written = crate::plot::sweep::write_population(dir, &loaded.name, &subtitle, &lines)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
         errln!("wrote {} figures to {}", written.len(), dir.display());
     }

@@ -2,7 +2,7 @@
 
 use crate::args::ReleaseArgs;
 use crate::error::CliResult;
-use crate::summary::describe_model;
+use crate::output::summary::describe_model;
 use upright::batch::lean_release;
 use upright::files::load_str;
 

@@ -70,7 +70,7 @@ fn diff(t: Option<f64>, reference: f64) -> String {
 pub fn run(args: &ReproduceArgs) -> CliResult {
     let record = !args.no_plot;
     if record {
-        crate::atomic::check_dir("--plot", &args.plot)?;
+        crate::output::atomic::check_dir("--plot", &args.plot)?;
     }
     let mut rows = Vec::new();
     for case in TABLE_5_1 {

@@ -3,9 +3,9 @@
 use crate::args::SimulateArgs;
 use crate::error::CliResult;
 use crate::load::load;
+use crate::output::summary::{human, Summary};
+use crate::output::trajectory_csv::write_trajectory_csv;
 use crate::plot::{write_figures, FigureInput};
-use crate::summary::{human, Summary};
-use crate::trajectory_csv::write_trajectory_csv;
 use anyhow::Context;
 use upright::{simulate, RunOptions, StopRule};
 
@@ -20,10 +20,10 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         errln!("warning: {w}");
     }
     if let Some(path) = &args.trajectory {
-        crate::atomic::check_file("--trajectory", path)?;
+        crate::output::atomic::check_file("--trajectory", path)?;
     }
     if let Some(dir) = &args.plot {
-        crate::atomic::check_dir("--plot", dir)?;
+        crate::output::atomic::check_dir("--plot", dir)?;
     }
     let record = args.trajectory.is_some() || args.plot.is_some();
     let result = simulate(

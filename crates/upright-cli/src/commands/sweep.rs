@@ -2,7 +2,7 @@
 //! batch machinery is in crate::batch).
 //!
 //! Output: with `--output FILE` the rows are written to a temporary file beside it
-//! and renamed over it at the end (crate::atomic), so FILE is never half-written:
+//! and renamed over it at the end (crate::output::atomic), so FILE is never half-written:
 //! after Ctrl-C the run stops after the chunk in flight and FILE holds a valid CSV
 //! with every row up to there (a prefix of the full output); on an error an
 //! existing FILE is left untouched. On stdout, rows are written a chunk at a time
@@ -11,12 +11,13 @@
 
 use crate::args::SweepArgs;
 use crate::batch::{
-    check_outputs, exit_if_interrupted, field, load_base, outcome_fields, pool, stream_rows, Tally,
+    check_outputs, exit_if_interrupted, load_base, outcome_fields, pool, stream_rows, Tally,
     OUTCOME_COLUMNS,
 };
 use crate::error::{CliError, CliResult};
-use crate::numbers::num;
-use crate::plot_sweep;
+use crate::output::csv::field;
+use crate::output::numbers::num;
+use crate::plot;
 use anyhow::Context;
 use std::path::Path;
 use toml::Value;
@@ -34,9 +35,9 @@ fn value_text(v: &Value) -> String {
     }
 }
 
-/// Refuses more than 10⁶ cases unless `--yes` was given (crate::limits).
+/// Refuses more than 10⁶ cases unless `--yes` was given (crate::batch::limits).
 fn check_case_count(n: u128, yes: bool) -> CliResult {
-    crate::limits::check_count(n, yes, "the --vary grid has", "use fewer values")
+    crate::batch::limits::check_count(n, yes, "the --vary grid has", "use fewer values")
 }
 
 /// Parses the `--vary` flags.
@@ -111,9 +112,9 @@ pub fn run(args: &SweepArgs) -> CliResult {
         .iter()
         .map(|a| serde_json::json!({ "key": a.key, "values": a.values }))
         .collect();
-    crate::provenance::write_meta(
+    crate::output::provenance::write_meta(
         args.run.output.as_deref(),
-        &crate::provenance::meta(
+        &crate::output::provenance::meta(
             "sweep",
             &loaded,
             n,
@@ -123,7 +124,7 @@ pub fn run(args: &SweepArgs) -> CliResult {
     )?;
     exit_if_interrupted(&streamed, n, args.run.output.as_deref())?;
     if let Some(dir) = &args.run.plot {
-        let written = plot_sweep::write_heat_map(dir, &loaded.name, &sweep, &foot_off)
+        let written = plot::sweep::write_heat_map(dir, &loaded.name, &sweep, &foot_off)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
         if written.is_empty() {
             errln!("note: a heat map needs exactly two numeric --vary keys; no figure written");

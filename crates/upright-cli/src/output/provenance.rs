@@ -86,12 +86,12 @@ pub fn meta(
 /// committed with the CSV.
 pub fn write_meta(output: Option<&Path>, meta: &Value) -> CliResult {
     let Some(csv) = output else { return Ok(()) };
-    if crate::atomic::is_special(csv) {
+    if crate::output::atomic::is_special(csv) {
         return Ok(());
     }
     let path = meta_path(csv);
     let text = serde_json::to_string_pretty(meta).context("serialising the metadata")?;
-    crate::atomic::write_atomic(&path, format!("{text}\n").as_bytes())
+    crate::output::atomic::write_atomic(&path, format!("{text}\n").as_bytes())
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }

@@ -6,7 +6,7 @@
 //! * `<stem>-envelope`: for each jerk, the largest peak acceleration that keeps
 //!   balance, one curve per (braking | acceleration) × (facing forward | backward).
 
-use crate::atomic::render_atomic;
+use crate::output::atomic::render_atomic;
 use crate::plot::{
     axes, axes_labelled, ensure_font, header, text_style, tick_decimals, tick_label, PlotResult,
     BLUE_, GREEN_, GRID, GRID_LIGHT, MARGIN_PX, MARGIN_RIGHT_PX, ORANGE_, PREDICTED, SIZE, TEXT,
@@ -26,7 +26,7 @@ trait Draw {
 
 fn write<D: Draw>(dir: &Path, name: &str, d: &D) -> Result<Vec<PathBuf>> {
     ensure_font()?;
-    crate::atomic::create_dir_all(dir)?;
+    crate::output::atomic::create_dir_all(dir)?;
     let mut written = Vec::new();
     for ext in ["svg", "png"] {
         let path = dir.join(format!("{name}.{ext}"));

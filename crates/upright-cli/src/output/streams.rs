@@ -56,24 +56,24 @@ pub fn stderr_fmt(args: fmt::Arguments) {
 /// `print!` to stdout; evaluates to a [`CliResult`].
 #[macro_export]
 macro_rules! out {
-    ($($t:tt)*) => { $crate::out::stdout_fmt(format_args!($($t)*)) };
+    ($($t:tt)*) => { $crate::output::streams::stdout_fmt(format_args!($($t)*)) };
 }
 
 /// `println!` to stdout; evaluates to a [`CliResult`].
 #[macro_export]
 macro_rules! outln {
-    () => { $crate::out::stdout_fmt(format_args!("\n")) };
-    ($($t:tt)*) => { $crate::out::stdout_fmt(format_args!("{}\n", format_args!($($t)*))) };
+    () => { $crate::output::streams::stdout_fmt(format_args!("\n")) };
+    ($($t:tt)*) => { $crate::output::streams::stdout_fmt(format_args!("{}\n", format_args!($($t)*))) };
 }
 
 /// `eprintln!` that never panics.
 #[macro_export]
 macro_rules! errln {
-    ($($t:tt)*) => { $crate::out::stderr_fmt(format_args!("{}\n", format_args!($($t)*))) };
+    ($($t:tt)*) => { $crate::output::streams::stderr_fmt(format_args!("{}\n", format_args!($($t)*))) };
 }
 
 /// `eprint!` that never panics.
 #[macro_export]
 macro_rules! err {
-    ($($t:tt)*) => { $crate::out::stderr_fmt(format_args!($($t)*)) };
+    ($($t:tt)*) => { $crate::output::streams::stderr_fmt(format_args!($($t)*)) };
 }

@@ -17,7 +17,9 @@
 //! values are skipped and degenerate ranges padded, so any result with a trajectory
 //! can be drawn; drawing errors are returned, never panics.
 
-use crate::atomic::render_atomic;
+pub mod sweep;
+
+use crate::output::atomic::render_atomic;
 use anyhow::{anyhow, bail, Context, Result};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
@@ -49,7 +51,7 @@ pub const FIGURE_NAMES: [&str; 5] = ["accel", "theta", "stiffness", "motion", "f
 pub fn write_figures(dir: &Path, stem: &str, input: &FigureInput) -> Result<Vec<PathBuf>> {
     let data = Data::new(input)?;
     ensure_font()?;
-    crate::atomic::create_dir_all(dir)?;
+    crate::output::atomic::create_dir_all(dir)?;
     let mut written = Vec::with_capacity(2 * FIGURE_NAMES.len());
     for figure in Figure::ALL {
         for ext in ["svg", "png"] {
@@ -69,7 +71,7 @@ pub fn write_figures(dir: &Path, stem: &str, input: &FigureInput) -> Result<Vec<
 pub(crate) const SIZE: (u32, u32) = (900, 600);
 /// The one font family used; registered from the bundled file.
 const FONT: &str = "sans-serif";
-static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 pub(crate) fn ensure_font() -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
@@ -1231,7 +1233,7 @@ mod tests {
             measured_foot_off_s: Some(0.9),
         };
         let written = write_figures(&out, "default", &input).expect("figures written");
-        crate::atomic::commit().unwrap();
+        crate::output::atomic::commit().unwrap();
         check_files(&out, "default", label, &written);
         let accel = std::fs::read_to_string(out.join("default-accel.svg")).unwrap();
         assert!(accel.contains("Vehicle acceleration"));
@@ -1253,7 +1255,7 @@ mod tests {
             measured_foot_off_s: None,
         };
         let written = write_figures(dir.path(), "balanced", &input).expect("figures written");
-        crate::atomic::commit().unwrap();
+        crate::output::atomic::commit().unwrap();
         check_files(dir.path(), "balanced", label, &written);
         let theta = std::fs::read_to_string(dir.path().join("balanced-theta.svg")).unwrap();
         assert!(theta.contains("balanced: no foot-off"));
@@ -1300,7 +1302,7 @@ mod tests {
             measured_foot_off_s: Some(f64::NAN),
         };
         write_figures(dir.path(), "zeros", &input).expect("figures written");
-        crate::atomic::commit().unwrap();
+        crate::output::atomic::commit().unwrap();
 
         result.trajectory = Some(Trajectory::default());
         result.end_s = 0.0;
@@ -1311,7 +1313,7 @@ mod tests {
             measured_foot_off_s: None,
         };
         write_figures(dir.path(), "empty", &input).expect("figures written");
-        crate::atomic::commit().unwrap();
+        crate::output::atomic::commit().unwrap();
     }
 
     #[test]
@@ -1348,7 +1350,7 @@ mod tests {
             measured_foot_off_s: Some(0.9),
         };
         write_figures(&dir, "default", &input).unwrap();
-        crate::atomic::commit().unwrap();
+        crate::output::atomic::commit().unwrap();
         let scenario = balanced_scenario();
         let result = run(&scenario, true);
         let input = FigureInput {
@@ -1358,7 +1360,7 @@ mod tests {
             measured_foot_off_s: None,
         };
         write_figures(&dir, "balanced", &input).unwrap();
-        crate::atomic::commit().unwrap();
+        crate::output::atomic::commit().unwrap();
 
         // Facing backward in a sudden step, only the angle criterion: a large
         // backward tilt before foot-off; a long label; a measured time past the end.
@@ -1378,7 +1380,7 @@ mod tests {
             measured_foot_off_s: Some(result.end_s + 0.2),
         };
         write_figures(&dir, "backward", &input).unwrap();
-        crate::atomic::commit().unwrap();
+        crate::output::atomic::commit().unwrap();
         println!("figures in {}", dir.display());
     }
 }

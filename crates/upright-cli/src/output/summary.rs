@@ -134,8 +134,8 @@ impl Summary {
             time_step_s: s.time_step_s,
             duration_s: s.duration_s,
             warnings: loaded.warnings.clone(),
-            upright_version: crate::provenance::VERSION,
-            resolved_scenario: crate::provenance::resolved_scenario(loaded),
+            upright_version: crate::output::provenance::VERSION,
+            resolved_scenario: crate::output::provenance::resolved_scenario(loaded),
         }
     }
 }

@@ -8,11 +8,11 @@
 //!   flight, writes a valid truncated output and exits with 128 + the signal (130
 //!   for Ctrl-C, 143 for SIGTERM);
 //! - otherwise, and for a second signal always, the run stops at once: its
-//!   temporary files are removed, no target is touched (crate::atomic::abort), and
+//!   temporary files are removed, no target is touched (crate::output::atomic::abort), and
 //!   the exit status is 128 + the signal.
 //!
 //! SIGKILL cannot be caught: its temporary files (`.NAME.upright-tmp-PID-…`) stay
-//! until the next run writing the same target removes them (crate::atomic).
+//! until the next run writing the same target removes them (crate::output::atomic).
 
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::sync::Once;
@@ -59,7 +59,7 @@ pub fn install() {
                 errln!(
                     "interrupted: stopped at once; temporary files removed, outputs not replaced"
                 );
-                crate::atomic::abort(128 + signal);
+                crate::output::atomic::abort(128 + signal);
             }
             errln!(
                 "interrupted: finishing the cases in flight (press Ctrl-C again to stop at once)"

@@ -1,8 +1,8 @@
 //! Writing a trajectory as CSV: a header, then one row per integration node.
 //! Undefined cells (the stiffness where θ ≈ 0) are left empty, never "NaN".
 
-use crate::atomic::write_atomic_with;
-use crate::numbers::write_num;
+use crate::output::atomic::write_atomic_with;
+use crate::output::numbers::write_num;
 use anyhow::Result;
 use std::io::{BufWriter, Write};
 use std::path::Path;

@@ -3,19 +3,22 @@
 //! the closing tally, and loading a batch's base scenario with its outputs checked.
 //!
 //! Output: with `--output FILE` the rows are written to a temporary file beside it
-//! and renamed over it at the end (crate::atomic), so FILE is never half-written:
+//! and renamed over it at the end (crate::output::atomic), so FILE is never half-written:
 //! after Ctrl-C the run stops after the case in flight and FILE holds a valid CSV
 //! with every row up to there (a prefix of the full output); on an error an
 //! existing FILE is left untouched. On stdout, rows are written a chunk at a time
 //! and only whole lines are written. Memory stays flat: one chunk of formatted rows
 //! at a time, no trajectories.
 
+pub mod limits;
+pub mod signals;
+
 use crate::args::RunArgs;
-use crate::atomic::write_atomic_with;
 use crate::error::{CliError, CliResult};
 use crate::load::{load, parse_overrides};
-use crate::numbers::num;
-use crate::signals;
+use crate::output::atomic::write_atomic_with;
+use crate::output::csv::field;
+use crate::output::numbers::num;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
@@ -26,7 +29,7 @@ use upright::Workspace;
 
 /// The rayon pool for `--threads` (all cores by default).
 pub(crate) fn pool(threads: Option<u16>) -> CliResult<rayon::ThreadPool> {
-    crate::limits::check_threads(threads)?;
+    crate::batch::limits::check_threads(threads)?;
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.map_or(0, usize::from))
         .build()
@@ -62,7 +65,7 @@ pub(crate) struct Streamed {
 /// case (in case order) to `output` or stdout. `eval` returns the line (with its
 /// newline) and a value handed to `on_row`, in order, for summaries and figures.
 ///
-/// Ctrl-C and SIGTERM are checked before every case (crate::signals): the cases in
+/// Ctrl-C and SIGTERM are checked before every case (crate::batch::signals): the cases in
 /// flight finish, no new one starts, and the output holds every row before the
 /// first case that did not run.
 pub(crate) fn stream_rows<T: Send>(
@@ -136,10 +139,10 @@ pub(crate) fn stream_rows<T: Send>(
             match write_all(&mut w) {
                 Ok(d) => d,
                 // A closed pipe (`| head`) is the reader's choice, not a failure
-                // (crate::out); anything else (a full disk) is.
+                // (crate::output::streams); anything else (a full disk) is.
                 Err(e) => match e.downcast::<std::io::Error>() {
                     Ok(io) => {
-                        crate::out::stdout_error(io)?;
+                        crate::output::streams::stdout_error(io)?;
                         0
                     }
                     Err(e) => return Err(e.context("writing to stdout").into()),
@@ -159,7 +162,7 @@ pub(crate) fn stream_rows<T: Send>(
 /// and exit with status 128 + the signal (130 for Ctrl-C, 143 for SIGTERM).
 pub(crate) fn exit_if_interrupted(s: &Streamed, n: u64, output: Option<&Path>) -> CliResult {
     if let Some(signal) = s.interrupted {
-        crate::atomic::commit()?;
+        crate::output::atomic::commit()?;
         let place = output.map_or("stdout".to_string(), |p| p.display().to_string());
         errln!(
             "interrupted: {place} holds the first {} of {n} cases (whole rows, a valid CSV)",
@@ -168,15 +171,6 @@ pub(crate) fn exit_if_interrupted(s: &Streamed, n: u64, output: Option<&Path>) -
         std::process::exit(128 + signal);
     }
     Ok(())
-}
-
-/// Quotes a CSV field when it needs it.
-pub(crate) fn field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }
 
 /// The outcome columns of every sweep-like row.
@@ -259,13 +253,13 @@ impl Tally {
     }
 }
 
-/// Checks `--output` and `--plot` before any case runs (crate::atomic).
+/// Checks `--output` and `--plot` before any case runs (crate::output::atomic).
 pub(crate) fn check_outputs(run: &RunArgs) -> CliResult {
     if let Some(path) = &run.output {
-        crate::atomic::check_file("--output", path)?;
+        crate::output::atomic::check_file("--output", path)?;
     }
     if let Some(dir) = &run.plot {
-        crate::atomic::check_dir("--plot", dir)?;
+        crate::output::atomic::check_dir("--plot", dir)?;
     }
     Ok(())
 }
