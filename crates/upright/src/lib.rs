@@ -46,6 +46,7 @@
 //! TOML, acceleration CSV, calibration datasets). docs/architecture.md walks
 //! through it.
 #![warn(missing_docs)]
+#![warn(unnameable_types)]
 
 pub mod batch;
 pub mod files;

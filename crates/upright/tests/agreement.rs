@@ -323,8 +323,93 @@ fn the_format_doc_holds_the_registry_table() {
     let end = doc
         .find("<!-- keys:end -->")
         .expect("and a keys:end marker");
+    let table = upright::files::keys::markdown_table();
+    if std::env::var_os("UPRIGHT_BLESS").is_some() && doc[start..end] != table {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/scenario-format.md");
+        std::fs::write(path, format!("{}{table}{}", &doc[..start], &doc[end..])).unwrap();
+        return;
+    }
     assert!(
-        doc[start..end] == upright::files::keys::markdown_table(),
-        "docs/scenario-format.md's key reference differs from the registry: regenerate it with `upright keys --markdown`"
+        doc[start..end] == table,
+        "docs/scenario-format.md's key reference differs from the registry: rerun this test with UPRIGHT_BLESS=1 to regenerate it (or paste `upright keys --markdown`)"
     );
+}
+
+/// docs/scenario-format.md, the contract, names every key of the loader in its
+/// table's section (`## \`[passenger]\``, or `## Top level`).
+#[test]
+fn the_format_doc_lists_every_key() {
+    let doc = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/scenario-format.md"
+    ))
+    .unwrap();
+    let section = |title: &str| -> String {
+        let start = doc
+            .find(&format!("\n## {title}\n"))
+            .unwrap_or_else(|| panic!("docs/scenario-format.md has no section `## {title}`"));
+        let rest = &doc[start + 1..];
+        let end = rest[3..].find("\n## ").map_or(rest.len(), |e| e + 3);
+        rest[..end].to_string()
+    };
+    // The population's keys are documented with the population, in docs/sweeps.md
+    // (and in the generated key reference).
+    for key in all_keys()
+        .into_iter()
+        .filter(|k| !k.starts_with("population."))
+    {
+        match key.split_once('.') {
+            Some((table, leaf)) => {
+                let title = format!("`[{table}]`");
+                assert!(
+                    section(&title).contains(&format!("`{leaf}`")),
+                    "docs/scenario-format.md, section {title}, does not name `{key}`"
+                );
+            }
+            // A top-level value, or a table with its own section.
+            None if section("Top level").contains(&format!("`{key}`")) => {}
+            None => {
+                section(&format!("`[{key}]`"));
+            }
+        }
+    }
+}
+
+/// The sweep fast path sets a resolved scenario directly with the registry's
+/// setters; the resolver lays the keys over the file's table. For every ordered
+/// pair of keys that have setters, on each profile and controller kind, the two
+/// must build the same scenario: a key the resolver combines with another (as
+/// `ankle.max_torque_nm` with a per-direction strength) must not take the fast path.
+#[test]
+fn the_fast_path_builds_the_resolvers_scenario_for_every_pair_of_keys() {
+    use upright::files::keys::KEYS;
+    let with_setters: Vec<_> = KEYS.iter().filter(|k| k.setter.is_some()).collect();
+    let mut compared = 0;
+    for base in [DEFAULT, TRAPEZOID, STEP, REPORT, PER_DIRECTION] {
+        let loaded = load(base, &[]);
+        for a in &with_setters {
+            for b in &with_setters {
+                if a.name == b.name {
+                    continue;
+                }
+                let axes = vec![
+                    Axis::parse(&format!("{}={}", a.name, a.example)).unwrap(),
+                    Axis::parse(&format!("{}={}", b.name, b.example)).unwrap(),
+                ];
+                // A pair the base's kinds do not take is refused before any case runs.
+                let Ok(sweep) = Sweep::new(&loaded, Some(&scenario_path()), axes) else {
+                    continue;
+                };
+                assert_eq!(
+                    sweep.scenario(0),
+                    sweep.scenario_via_table(0),
+                    "{} then {} on {base:?}",
+                    a.name,
+                    b.name
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 1000, "only {compared} pairs compared");
 }

@@ -43,7 +43,24 @@ fn the_loader_enforces_every_registered_range() {
         if !matches!(k.ty, Type::Number | Type::Limit) || k.name.contains('*') {
             continue;
         }
-        let base = base_for(k.kinds);
+        // A `[model]` value is checked whatever the controller, so once more with one
+        // that does not use it.
+        let bases: &[&str] = if k.section() == "model" {
+            &[DEFAULT, REPORT]
+        } else {
+            &[base_for(k.kinds)]
+        };
+        for base in bases {
+            checked += check_range(k, base);
+        }
+    }
+    assert!(checked > 40, "only {checked} range ends checked");
+}
+
+/// Checks one key on one base; returns how many range ends it checked.
+fn check_range(k: &upright::files::keys::Key, base: &str) -> usize {
+    let mut checked = 0;
+    {
         assert!(
             load(base, k.name, k.example).is_ok(),
             "{}: the registry's example {} is refused: {:?}",
@@ -51,7 +68,7 @@ fn the_loader_enforces_every_registered_range() {
             k.example,
             load(base, k.name, k.example)
         );
-        let Some(r) = k.range else { continue };
+        let Some(r) = k.range else { return 0 };
         let step = |x: f64| (x.abs() * 1e-6).max(1e-6);
         let mut outside = Vec::new();
         if r.min.is_finite() {
@@ -85,7 +102,7 @@ fn the_loader_enforces_every_registered_range() {
             checked += 1;
         }
     }
-    assert!(checked > 40, "only {checked} range ends checked");
+    checked
 }
 
 /// Every key name is unique within its kinds, lives in a known section and, where
@@ -104,5 +121,27 @@ fn every_key_is_defined_once() {
             );
         }
         assert!(!a.help.is_empty(), "{} has no help line", a.name);
+    }
+}
+
+/// The registry's lists of names are the lists the loader accepts.
+#[test]
+fn the_registrys_choices_are_the_loaders_names() {
+    use upright::files::keys::find;
+    use upright::model::{ALL_CRITERIA, HUMAN_MODELS, PASSENGER_PRESETS};
+    let choices = |name: &str| match find(name, None, None).unwrap().ty {
+        Type::Choice(c) | Type::Names(c) => c.to_vec(),
+        other => panic!("{name} is a {other:?}"),
+    };
+    let presets: Vec<&str> = PASSENGER_PRESETS.iter().map(|p| p.name).collect();
+    assert_eq!(choices("passenger.preset"), presets);
+    assert_eq!(choices("model.name"), HUMAN_MODELS.to_vec());
+    let criteria: Vec<&str> = ALL_CRITERIA.iter().map(|c| c.name()).collect();
+    assert_eq!(choices("criteria.use"), criteria);
+    for kind in choices("controller.kind") {
+        assert!(
+            load(REPORT, "controller.kind", &format!("\"{kind}\"")).is_ok(),
+            "{kind}"
+        );
     }
 }

@@ -476,3 +476,20 @@ share = 1
         assert_eq!(p, q);
     }
 }
+
+/// A sweep case is one passenger: the `[population]` keys, which only `upright
+/// population` reads, are refused by `--vary` rather than giving identical rows.
+#[test]
+fn population_keys_are_not_sweep_keys() {
+    for text in [
+        "population.mass_kg=60,90",
+        "population.facing_backward_share=0,1",
+    ] {
+        let e = upright::batch::Axis::parse(text).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("not a scenario key that takes a value"),
+            "{e}"
+        );
+    }
+}

@@ -10,17 +10,18 @@ pub(crate) mod release;
 pub(crate) mod sweep;
 
 pub use calibration::{
-    cross_validate, fit, predict, Case, Dataset, FreeKey, Observable, Prediction, Role,
-    OUTCOME_MARGIN_SD,
+    cross_validate, fit, predict, CalibrationError, Case, Dataset, Fit, FreeKey, Observable,
+    Prediction, Role, Score, OUTCOME_MARGIN_SD,
 };
 pub use envelope::{
     bisect, check, envelope, pulse_scenario, EnvelopePoint, EnvelopeSpec, Motion, Subjects,
     PEAK_TOLERANCE_MPS2,
 };
 pub use population::{
-    case_rng, wilson, GroupSummary, Population, Summary, QUANTILES, QUANTILE_BIN_S, Z_95,
+    case_rng, wilson, Dist, Group, GroupSummary, Person, Population, Summary, QUANTILES,
+    QUANTILE_BIN_S, Z_95,
 };
-pub use release::{lean_release, recovers, static_lean_limit_rad};
+pub use release::{lean_release, recovers, static_lean_limit_rad, ReleaseError, ReleaseReport};
 pub use sweep::{
     expand_profile_preset, grid_value, parse_range, run_case, run_chunked, run_chunked_in, Axis,
     CaseError, CaseResult, Sweep, CHUNK_CASES, LARGE_SWEEP_CASES,

@@ -201,6 +201,9 @@ impl Axis {
 /// label a scenario or replace all of it.
 fn is_table_key(key: &str) -> bool {
     matches!(key, "preset" | "name" | "description")
+        // Read by `upright population` only: a sweep case is one passenger.
+        || key == "population"
+        || key.starts_with("population.")
         || keys::KEYS
             .iter()
             .any(|k| k.name == key && !k.ty.takes_a_value())
@@ -209,12 +212,20 @@ fn is_table_key(key: &str) -> bool {
 /// The registry's setter of `key`, when the base scenario's kinds take it and every
 /// value is of the setter's type (anything else goes through the resolver, which
 /// gives the proper error).
-fn fast_setter(key: &str, base: &Scenario, table: &Table, values: &[Value]) -> Option<Setter> {
-    // The resolver lays an explicit per-direction strength over `max_torque_nm`;
-    // setting both limits would undo that.
+fn fast_setter(
+    key: &str,
+    base: &Scenario,
+    table: &Table,
+    axes: &[Axis],
+    values: &[Value],
+) -> Option<Setter> {
+    // The resolver lays an explicit per-direction strength, from the file or from
+    // another axis, over `max_torque_nm`; setting both limits would undo that.
+    const PER_DIRECTION: [&str; 2] = ["max_plantarflexion_nm", "max_dorsiflexion_nm"];
     let ankle = table.get("ankle").and_then(Value::as_table);
-    let per_direction = ankle.is_some_and(|a| {
-        a.contains_key("max_plantarflexion_nm") || a.contains_key("max_dorsiflexion_nm")
+    let per_direction = PER_DIRECTION.iter().any(|k| {
+        ankle.is_some_and(|a| a.contains_key(*k))
+            || axes.iter().any(|a| a.key == format!("ankle.{k}"))
     });
     if key == "ankle.max_torque_nm" && per_direction {
         return None;
@@ -417,7 +428,7 @@ impl Sweep {
         }
         let fast = axes
             .iter()
-            .map(|a| fast_setter(&a.key, &base, &base_table, &a.values))
+            .map(|a| fast_setter(&a.key, &base, &base_table, &axes, &a.values))
             .collect::<Option<Vec<Setter>>>()
             .map(|setters| {
                 let varies = |k: &str| axes.iter().any(|a| a.key == k);

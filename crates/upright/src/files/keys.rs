@@ -320,12 +320,12 @@ pub static KEYS: &[Key] = &[
         ..key("initial", Type::Table)
     },
     Key {
-        help: "the human model the ankle and controller defaults are built from",
-        ..key("model", Type::Table)
-    },
-    Key {
         help: "the population `population` and `envelope --population` draw (docs/sweeps.md)",
         ..key("population", Type::Table)
+    },
+    Key {
+        help: "the human model the ankle and controller defaults are built from",
+        ..key("model", Type::Table)
     },
     // [passenger]
     Key {
@@ -642,6 +642,14 @@ pub static KEYS: &[Key] = &[
         ..key("profile.kind", Type::Choice(PROFILE_KINDS))
     },
     Key {
+        kinds: &["preset"],
+        help: "a built-in pulse (`upright presets`)",
+        default: "bus-brake-2.5",
+        source: "Krašna et al. 2021; Karekla & Tyler 2018 (docs/parameters.md)",
+        example: "\"bus-brake-1.0\"",
+        ..key("profile.name", Type::Text)
+    },
+    Key {
         kinds: &["trapezoid", "step", "preset"],
         unit: "s",
         help: "when the pulse starts",
@@ -731,14 +739,6 @@ pub static KEYS: &[Key] = &[
         default: "none",
         example: "\"bus-log.csv\"",
         ..key("profile.csv", Type::Text)
-    },
-    Key {
-        kinds: &["preset"],
-        help: "a built-in pulse (`upright presets`)",
-        default: "bus-brake-2.5",
-        source: "Krašna et al. 2021; Karekla & Tyler 2018 (docs/parameters.md)",
-        example: "\"bus-brake-1.0\"",
-        ..key("profile.name", Type::Text)
     },
     // [initial]
     Key {

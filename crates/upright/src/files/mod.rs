@@ -12,8 +12,12 @@ pub(crate) mod scenario_file;
 pub use calibration_file::{load_dataset, parse_free_key};
 pub use keys::{Key, KEYS};
 pub use peer_cases::{peer_case_scenario, read_peer_cases, PEER_COLUMNS};
-pub use profile_csv::{parse_csv_profile, CsvError, ECHO_CHARS};
+pub use profile_csv::{
+    parse_csv_profile, read_csv_profile, CsvError, CsvProfile, ECHO_CHARS, GAP_WARNING_FACTOR,
+    LOOKS_LIKE_G_MPS2,
+};
 pub use scenario_dump::scenario_to_table;
 pub use scenario_file::{
     all_keys, load_file, load_str, resolve_table, FileError, LoadedScenario, Override,
+    DEFAULT_PASSENGER_PRESET, DEFAULT_PROFILE_PRESET,
 };

@@ -817,16 +817,27 @@ fn resolve_model(s: Option<Section>) -> Result<HumanModel, FileError> {
             return Err(s.err(k, format!("{v} is out of range"), &format!("give {fix}")));
         }
     }
-    for (k, v) in [
-        ("max_plantarflexion_nm", m.max_plantarflexion_nm),
-        ("max_dorsiflexion_nm", m.max_dorsiflexion_nm),
+    const STRENGTH_FIX: &str = "a strength limit in N·m, e.g. 200, or \"none\" for no limit";
+    for (k, v, fix) in [
+        (
+            "max_plantarflexion_nm",
+            m.max_plantarflexion_nm,
+            STRENGTH_FIX,
+        ),
+        ("max_dorsiflexion_nm", m.max_dorsiflexion_nm, STRENGTH_FIX),
+        (
+            "activation_radps",
+            m.activation.map(|a| a.natural_frequency_radps),
+            "an activation natural frequency in rad/s, e.g. 16.8, or \"none\"",
+        ),
+        (
+            "activation_damping_ratio",
+            m.activation.map(|a| a.damping_ratio),
+            "an activation damping ratio, e.g. 0.99",
+        ),
     ] {
         if let Some(t) = v.filter(|t| !(t.is_finite() && *t > 0.0)) {
-            return Err(s.err(
-                k,
-                format!("{t} must be greater than 0"),
-                "a strength limit in N·m, e.g. 200, or \"none\" for no limit",
-            ));
+            return Err(s.err(k, format!("{t} must be greater than 0"), fix));
         }
     }
     if m != before {

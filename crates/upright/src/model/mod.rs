@@ -16,10 +16,16 @@ pub(crate) mod units;
 pub use ankle::{Ankle, REPORT_STIFFNESS_NM_PER_RAD};
 pub use controller::{Activation, Controller, DelayedPd, ReportController};
 pub use criteria::{Criteria, Criterion, Direction, ALL_CRITERIA};
-pub use human_model::{HumanModel, CALIBRATED_FIT};
-pub use passenger::{Facing, Passenger, PassengerPreset, PASSENGER_PRESETS};
+pub use human_model::{CalibratedFit, HumanModel, CALIBRATED_FIT, HUMAN_MODELS};
+pub use passenger::{
+    Facing, Passenger, PassengerPreset, COM_HEIGHT_PER_STATURE, PASSENGER_PRESETS,
+};
 pub use presets::{ScenarioPreset, SCENARIO_PRESETS};
-pub use profile::{Profile, ProfilePreset, Samples, Side, Step, Trapezoid, PROFILE_PRESETS};
-pub use report2021::TABLE_5_1;
-pub use scenario::{default_time_step_s, InitialState, Scenario, TIME_STEP_DEFAULT_S};
+pub use profile::{
+    CompiledProfile, Profile, ProfilePreset, Samples, Side, Step, Trapezoid, PROFILE_PRESETS,
+};
+pub use report2021::{ReportCase, TABLE_5_1};
+pub use scenario::{
+    default_duration_s, default_time_step_s, InitialState, Scenario, MAX_STEPS, TIME_STEP_DEFAULT_S,
+};
 pub use units::GRAVITY_MPS2;

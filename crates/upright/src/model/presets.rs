@@ -1,4 +1,4 @@
-//! Built-in scenarios. Each is a scenario file in `scenarios/`, compiled in, so a
+//! Built-in scenarios. Each is a scenario file in `crates/upright/presets/`, compiled in, so a
 //! preset and a file are read by the same code and cannot drift apart.
 
 /// A built-in scenario.

@@ -12,9 +12,11 @@ pub mod reference;
 pub(crate) mod simulation;
 pub(crate) mod trajectory;
 
-pub use dynamics::{energy_j, Body};
+pub use dynamics::{angular_acceleration_radps2, energy_j, Body};
 pub use error::{InvalidParameter, SimulationError};
-pub use outcome::{CriterionResult, Crossing, EndReason, Outcome, Peaks, SimulationResult};
+pub use outcome::{
+    CriterionResult, Crossing, EndReason, Extremum, Outcome, Peaks, Range, SimulationResult,
+};
 pub use simulation::{
     simulate, simulate_in, RunOptions, StopRule, Workspace, CROSSING_TOLERANCE_S,
 };
