@@ -1,11 +1,17 @@
 //! Muscle (active) controllers: a closed set, so an enum.
 //!
-//! Each controller returns the *active* ankle torque \[N·m\] that the muscles demand;
-//! the passive spring-damper of [`crate::ankle::Ankle`] acts in every case, and the
-//! sum is clamped by the ankle's strength limit (docs/model.md, eq. M4).
+//! Each controller owns its law, [`Controller::active_torque`]: the *active* ankle
+//! torque \[N·m\] that the muscles demand, and the rate of the controller's internal
+//! state ([`Inner`]). The passive spring-damper of [`crate::ankle::Ankle`] acts in
+//! every case, and the sum is clamped by the ankle's strength limit (docs/model.md,
+//! eq. M4); that and the body's response are `crate::equations`.
 
+use crate::history::History;
 use crate::human_model::HumanModel;
 use crate::passenger::Passenger;
+use crate::profile::{CompiledProfile, Side};
+use crate::scenario::Scenario;
+use crate::units::GRAVITY_MPS2;
 use serde::{Deserialize, Serialize};
 
 /// The muscle controller.
@@ -217,6 +223,196 @@ impl Controller {
         match self {
             Controller::DelayedPd(pd) => pd.delay_s,
             _ => 0.0,
+        }
+    }
+}
+
+/// The controller's internal state: the active torque τ_a \[N·m\] and its rate
+/// \[N·m/s\] (activation dynamics, eq. M11), and the lean filter's output r \[rad\]
+/// (eq. M10). All zero, and constant, for a controller without them. It is
+/// integrated with θ and ω by the same RK4.
+pub type Inner = [f64; 3];
+/// Index of τ_a in [`Inner`].
+pub const ACT: usize = 0;
+/// Index of τ̇_a in [`Inner`].
+pub const ACT_RATE: usize = 1;
+/// Index of the lean filter's output r in [`Inner`].
+pub const LEAN: usize = 2;
+
+/// The constants of the loop a controller closes around one scenario, fixed for a
+/// run: when it starts, what it holds before, what it senses and what bounds it.
+#[derive(Debug, Clone)]
+pub struct Plant<'a> {
+    /// When the controller starts to act \[s\] (∞: never).
+    pub onset_s: f64,
+    /// The active torque before the onset \[N·m\].
+    pub hold_nm: f64,
+    /// Passive stiffness K \[N·m/rad\] (the reference posture is held against it).
+    pub passive_stiffness_nm_per_rad: f64,
+    /// Strength towards the toe \[N·m\] (the activation's command is clamped to it).
+    pub max_plantar_nm: f64,
+    /// Strength towards the heel \[N·m\].
+    pub max_dorsi_nm: f64,
+    /// +1 facing forward, −1 backward (a_b = f·a, eq. M2).
+    pub facing_sign: f64,
+    /// The vehicle acceleration, which the lean reference senses with the delay.
+    pub profile: CompiledProfile<'a>,
+}
+
+impl<'a> Plant<'a> {
+    /// The loop of a (validated) scenario.
+    pub fn of(s: &'a Scenario) -> Plant<'a> {
+        let onset_s = match &s.controller {
+            Controller::None => f64::INFINITY,
+            // A held start (a tethered lean) is released at the onset, and the
+            // release is sensed one delay later.
+            Controller::DelayedPd(pd) if s.initial.ankle_torque_nm.is_some() => {
+                pd.onset_s + pd.delay_s
+            }
+            Controller::DelayedPd(pd) => pd.onset_s,
+            Controller::Report(r) => s
+                .profile
+                .start_s()
+                .map_or(f64::INFINITY, |t0| t0 + r.reaction_time_s),
+        };
+        let (max_plantar_nm, max_dorsi_nm) = s.ankle.strength_nm();
+        Plant {
+            onset_s,
+            hold_nm: s.initial.ankle_torque_nm.map_or(0.0, |t| {
+                t - (s.ankle.passive_stiffness_nm_per_rad * s.initial.theta_rad
+                    + s.ankle.passive_damping_nms_per_rad * s.initial.omega_radps)
+            }),
+            passive_stiffness_nm_per_rad: s.ankle.passive_stiffness_nm_per_rad,
+            max_plantar_nm,
+            max_dorsi_nm,
+            facing_sign: s.passenger.facing.sign(),
+            profile: s.profile.compile(),
+        }
+    }
+
+    /// Whether the controller acts at `t` (one-sided limit `side`).
+    #[inline]
+    fn on(&self, t: f64, side: Side) -> bool {
+        t > self.onset_s || (t == self.onset_s && side == Side::Right)
+    }
+
+    /// The gravito-inertial vertical atan(a_b/g) \[rad\] at `t` (eq. M10's input).
+    #[inline]
+    fn gravito_inertial_vertical_rad(&self, t: f64, side: Side) -> f64 {
+        let a_b = self.facing_sign * self.profile.accel_mps2(t, side);
+        (a_b / GRAVITY_MPS2).atan()
+    }
+}
+
+/// What a controller reads of the body at one instant (its delayed past is in the
+/// [`History`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensed {
+    /// Time \[s\].
+    pub t: f64,
+    /// Which one-sided limit of the input at `t`.
+    pub side: Side,
+    /// θ \[rad\].
+    pub theta_rad: f64,
+    /// ω \[rad/s\].
+    pub omega_radps: f64,
+}
+
+impl Controller {
+    /// The controller's law: the active torque τ_a \[N·m\] it delivers at `now`, in
+    /// internal state `x`, and the rate of `x` (docs/model.md, M5, M8, M10, M11).
+    /// `history` supplies the delayed state.
+    #[inline]
+    pub fn active_torque(
+        &self,
+        plant: &Plant,
+        now: Sensed,
+        x: &Inner,
+        history: &mut History,
+    ) -> (f64, Inner) {
+        let on = plant.on(now.t, now.side);
+        match self {
+            Controller::None => (plant.hold_nm, [0.0; 3]),
+            Controller::Report(r) => {
+                let torque = if on {
+                    r.gain_nm_per_rad(now.theta_rad, now.omega_radps) * now.theta_rad
+                } else {
+                    plant.hold_nm
+                };
+                (torque, [0.0; 3])
+            }
+            Controller::DelayedPd(pd) => pd.active_torque(plant, now, on, x, history),
+        }
+    }
+
+    /// The internal state at t = 0: the active torque at its hold value, at rest, and
+    /// the lean filter settled on the gravito-inertial vertical of the start.
+    pub fn initial_state(&self, plant: &Plant) -> Inner {
+        let mut x = [0.0; 3];
+        if let Controller::DelayedPd(pd) = self {
+            if pd.activation.is_some() {
+                x[ACT] = plant.hold_nm;
+            }
+            if pd.lean_weight != 0.0 && pd.lean_time_constant_s > 0.0 {
+                x[LEAN] = plant.gravito_inertial_vertical_rad(-pd.delay_s, Side::Right);
+            }
+        }
+        x
+    }
+}
+
+impl DelayedPd {
+    /// The law of [`Controller::active_torque`] for delayed PD: the reference posture
+    /// (M10), the delayed command (M8) once `on`, and the activation (M11).
+    #[inline]
+    fn active_torque(
+        &self,
+        plant: &Plant,
+        now: Sensed,
+        on: bool,
+        x: &Inner,
+        history: &mut History,
+    ) -> (f64, Inner) {
+        let Sensed {
+            t,
+            side,
+            theta_rad: theta,
+            omega_radps: omega,
+        } = now;
+        let mut rate = [0.0; 3];
+        // The gravito-inertial vertical, sensed with the delay (eq. M10).
+        let reference = if self.lean_weight == 0.0 {
+            0.0
+        } else if self.lean_time_constant_s > 0.0 {
+            rate[LEAN] = (plant.gravito_inertial_vertical_rad(t - self.delay_s, side) - x[LEAN])
+                / self.lean_time_constant_s;
+            self.lean_weight * x[LEAN]
+        } else {
+            self.lean_weight * plant.gravito_inertial_vertical_rad(t - self.delay_s, side)
+        };
+        let command = if on {
+            let delayed = if self.delay_s > 0.0 {
+                history.at(t - self.delay_s)
+            } else {
+                (theta, omega)
+            };
+            let u = self.command_nm(delayed, reference, plant.passive_stiffness_nm_per_rad);
+            if self.accel_gain_nms2_per_rad != 0.0 {
+                u + self.accel_gain_nms2_per_rad * history.alpha_at(t - self.delay_s)
+            } else {
+                u
+            }
+        } else {
+            plant.hold_nm
+        };
+        match &self.activation {
+            None => (command, rate),
+            Some(act) => {
+                let command = command.clamp(-plant.max_dorsi_nm, plant.max_plantar_nm);
+                rate[ACT] = x[ACT_RATE];
+                rate[ACT_RATE] = act.torque_acceleration(command, x[ACT], x[ACT_RATE]);
+                (x[ACT], rate)
+            }
         }
     }
 }

@@ -50,4 +50,13 @@ pub enum SimulationError {
         /// ω there.
         omega_radps: f64,
     },
+    /// The run was stopped from outside before it ended: its cancellation flag
+    /// was raised ([`crate::simulation::RunHooks::cancel`]), or its trajectory sink
+    /// asked to stop. A stopped run has no outcome (a run cut short would read as
+    /// balanced), so this is an error, not an [`crate::EndReason`].
+    #[error("the run was stopped at t = {time_s} s before it ended")]
+    Cancelled {
+        /// How far the run got \[s\].
+        time_s: f64,
+    },
 }

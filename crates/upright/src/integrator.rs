@@ -1,5 +1,6 @@
-//! Classic fixed-step fourth-order Runge–Kutta for the pendulum state (θ, ω) and the
-//! controller's internal state (activation, lean filter).
+//! The method: classic fixed-step fourth-order Runge–Kutta for the pendulum state
+//! (θ, ω) and the controller's internal state (activation, lean filter). Events
+//! inside a step are `crate::events`; the step schedule is `crate::simulation`.
 //!
 //! The input and the delayed state are evaluated at every stage time (holding them
 //! over a step would act like half a step of extra delay). The last stage takes the
@@ -51,47 +52,4 @@ pub fn rk4_step<const N: usize>(
         omega0 + sixth * (k1w + 2.0 * k2w + 2.0 * k3w + k4w),
         std::array::from_fn(|i| x0[i] + sixth * (k1x[i] + 2.0 * k2x[i] + 2.0 * k3x[i] + k4x[i])),
     )
-}
-
-/// Finds `t` in `(a, b]` where `g` crosses zero, given `g(a) < 0 ≤ g(b)`, to a
-/// bracket narrower than `tol_s`: the Illinois variant of regula falsi, with a
-/// bisection every fourth iteration as a guard. Returns the bracket's upper end,
-/// the earliest time known to be at or past the crossing.
-pub fn locate_crossing(
-    mut g: impl FnMut(f64) -> f64,
-    mut a: f64,
-    mut ga: f64,
-    mut b: f64,
-    mut gb: f64,
-    tol_s: f64,
-) -> f64 {
-    let mut last_side = 0i8;
-    for iter in 0..200 {
-        if b - a <= tol_s {
-            break;
-        }
-        let falsi = (a * gb - b * ga) / (gb - ga);
-        let c = if iter % 4 == 3 || !(falsi > a && falsi < b) {
-            0.5 * (a + b)
-        } else {
-            falsi
-        };
-        let gc = g(c);
-        if gc >= 0.0 {
-            b = c;
-            gb = gc;
-            if last_side == -1 {
-                ga *= 0.5;
-            }
-            last_side = -1;
-        } else {
-            a = c;
-            ga = gc;
-            if last_side == 1 {
-                gb *= 0.5;
-            }
-            last_side = 1;
-        }
-    }
-    b
 }

@@ -28,7 +28,9 @@ pub mod controller;
 pub mod criteria;
 pub mod dynamics;
 pub mod envelope;
+mod equations;
 pub mod error;
+mod events;
 pub mod history;
 pub mod human_model;
 pub mod integrator;
@@ -37,6 +39,7 @@ pub mod passenger;
 pub mod population;
 pub mod profile;
 pub mod profile_csv;
+mod recorder;
 pub mod reference;
 pub mod release;
 pub mod report2021;
@@ -59,6 +62,8 @@ pub use passenger::{Facing, Passenger};
 pub use population::Population;
 pub use profile::{Profile, Samples, Side, Step, Trapezoid};
 pub use scenario::{InitialState, Scenario};
-pub use simulation::{simulate, simulate_in, RunOptions, StopRule, Workspace};
+pub use simulation::{
+    simulate, simulate_in, simulate_with, RunHooks, RunOptions, StopRule, Workspace,
+};
 pub use sweep::{Axis, CaseResult, Sweep};
-pub use trajectory::Trajectory;
+pub use trajectory::{Thinned, Trajectory, TrajectorySink};

@@ -1,23 +1,32 @@
-//! Running a scenario: the model is evaluated by [`Model::observe`], advanced by
-//! [`crate::integrator::rk4_step`], and stopped by the criteria and the
-//! [`StopRule`]. Losing balance is an [`Outcome`], not an error.
+//! Running a scenario: the stepping core. The pieces are kept apart, in the manner
+//! of diffsol and argmin (problem, method and stopping rule):
+//!
+//! - the problem: `Model` (`crate::equations`, the controller's law in
+//!   [`crate::controller::Controller::active_torque`], the equation of motion in
+//!   [`crate::dynamics`]);
+//! - the method: [`rk4_step`] ([`crate::integrator`]), on a step schedule that
+//!   ends steps on every breakpoint, with the delay line [`History`];
+//! - events: one locator for every criterion and the fall check (`crate::events`);
+//! - what is recorded: peaks, trajectory rows, the result (`crate::recorder`);
+//! - stopping: the [`StopRule`], the criteria, `duration_s`, a fall, and from
+//!   outside the cancellation flag or the trajectory sink ([`RunHooks`]).
+//!
+//! Losing balance is an [`crate::Outcome`], not an error.
 
-use crate::controller::Controller;
-use crate::criteria::{Criterion, Direction, ALL_CRITERIA};
-use crate::dynamics::{self, Body};
+use crate::controller::Inner;
+use crate::equations::{merge_tolerance_s, Model, Observation};
 use crate::error::SimulationError;
+use crate::events::{fall, Watch};
 use crate::history::{self, History, Node};
-use crate::integrator::{locate_crossing, rk4_step};
-use crate::outcome::{
-    CriterionResult, Crossing, EndReason, Outcome, Peaks, Range, SimulationResult,
-};
-use crate::profile::{CompiledProfile, Side};
+use crate::integrator::rk4_step;
+use crate::outcome::{EndReason, SimulationResult};
+use crate::profile::Side;
+use crate::recorder::{finish, End, PeakTracker, Rows};
 use crate::scenario::Scenario;
-use crate::trajectory::{Trajectory, STIFFNESS_MIN_THETA_RAD};
-use crate::units::GRAVITY_MPS2;
+use crate::trajectory::{Trajectory, TrajectorySink};
+use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Crossings are located to a bracket narrower than this \[s\].
-pub const CROSSING_TOLERANCE_S: f64 = 1e-12;
+pub use crate::events::CROSSING_TOLERANCE_S;
 
 /// When a run stops, besides reaching `duration_s`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -39,338 +48,22 @@ pub struct RunOptions {
     pub stop: StopRule,
 }
 
-/// Everything the model computes at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Observation {
-    /// Vehicle acceleration a \[m/s²\].
-    pub accel_mps2: f64,
-    /// Floor acceleration along the facing direction a_b = f·a \[m/s²\].
-    pub accel_body_mps2: f64,
-    /// Passive torque K·θ + B·ω \[N·m\].
-    pub passive_nm: f64,
-    /// Active torque the controller demands \[N·m\].
-    pub active_demand_nm: f64,
-    /// Total demanded, passive + active \[N·m\].
-    pub demand_nm: f64,
-    /// Total ankle torque after the strength limit, before the foot's \[N·m\].
-    pub muscle_nm: f64,
-    /// Total ankle torque acting on the body, after both limits \[N·m\].
-    pub ankle_nm: f64,
-    /// θ̈ \[rad/s²\].
-    pub alpha_radps2: f64,
-    /// Vertical ground force F_z \[N\].
-    pub fz_n: f64,
-    /// Extrapolated centre of mass \[m\].
-    pub xcom_m: f64,
-    /// Rate of the controller's internal state [`Inner`].
-    pub inner_rate: Inner,
+/// What a run is connected to while it goes ([`simulate_with`]): a flag that
+/// stops it, and a sink its trajectory rows stream to. The default: neither.
+#[derive(Default)]
+pub struct RunHooks<'a> {
+    /// Raised (by another thread, a signal handler's helper, …), it stops the run
+    /// within [`CANCEL_CHECK_STEPS`] steps with [`SimulationError::Cancelled`]. A run
+    /// started with it raised stops before its first step.
+    pub cancel: Option<&'a AtomicBool>,
+    /// Every trajectory row, as it is computed (besides the in-memory copy of
+    /// [`RunOptions::record_trajectory`]).
+    pub rows: Option<&'a mut dyn TrajectorySink>,
 }
 
-/// The controller's internal state: the active torque τ_a \[N·m\] and its rate
-/// \[N·m/s\] (activation dynamics, eq. M11), and the lean filter's output r \[rad\]
-/// (eq. M10). All zero, and constant, for a controller without them.
-pub type Inner = [f64; 3];
-const ACT: usize = 0;
-const ACT_RATE: usize = 1;
-const LEAN: usize = 2;
-
-/// What [`Model::torques`] computes.
-#[derive(Debug, Clone, Copy)]
-struct Torques {
-    accel_mps2: f64,
-    accel_body_mps2: f64,
-    passive_nm: f64,
-    active_demand_nm: f64,
-    demand_nm: f64,
-    ankle_nm: f64,
-    muscle_nm: f64,
-    alpha_radps2: f64,
-    sc: (f64, f64),
-    inner_rate: Inner,
-}
-
-/// The scenario turned into the constants the inner loop needs.
-#[derive(Debug, Clone)]
-pub struct Model<'a> {
-    body: Body,
-    facing_sign: f64,
-    stiffness: f64,
-    damping: f64,
-    /// Strength towards the toe and towards the heel \[N·m\].
-    max_plantar: f64,
-    max_dorsi: f64,
-    controller: &'a Controller,
-    /// The active torque before the controller's onset \[N·m\].
-    hold_nm: f64,
-    /// When the controller starts to act \[s\].
-    controller_onset_s: f64,
-    profile: CompiledProfile<'a>,
-    toe_m: f64,
-    heel_m: f64,
-    foot_limits_torque: bool,
-    forward_limit_rad: f64,
-    backward_limit_rad: f64,
-}
-
-impl<'a> Model<'a> {
-    /// Precomputes the model of a (validated) scenario.
-    pub fn new(s: &'a Scenario) -> Model<'a> {
-        let controller_onset_s = match &s.controller {
-            Controller::None => f64::INFINITY,
-            // A held start (a tethered lean) is released at the onset, and the
-            // release is sensed one delay later.
-            Controller::DelayedPd(pd) if s.initial.ankle_torque_nm.is_some() => {
-                pd.onset_s + pd.delay_s
-            }
-            Controller::DelayedPd(pd) => pd.onset_s,
-            Controller::Report(r) => s
-                .profile
-                .start_s()
-                .map_or(f64::INFINITY, |t0| t0 + r.reaction_time_s),
-        };
-        Model {
-            body: Body::of(&s.passenger),
-            facing_sign: s.passenger.facing.sign(),
-            stiffness: s.ankle.passive_stiffness_nm_per_rad,
-            damping: s.ankle.passive_damping_nms_per_rad,
-            max_plantar: s.ankle.strength_nm().0,
-            max_dorsi: s.ankle.strength_nm().1,
-            controller: &s.controller,
-            hold_nm: s.initial.ankle_torque_nm.map_or(0.0, |t| {
-                t - (s.ankle.passive_stiffness_nm_per_rad * s.initial.theta_rad
-                    + s.ankle.passive_damping_nms_per_rad * s.initial.omega_radps)
-            }),
-            controller_onset_s,
-            profile: s.profile.compile(),
-            toe_m: s.ankle.toe_m,
-            heel_m: s.ankle.heel_m,
-            foot_limits_torque: s.ankle.foot_limits_torque,
-            forward_limit_rad: s.criteria.forward_limit_rad,
-            backward_limit_rad: s.criteria.backward_limit_rad,
-        }
-    }
-
-    /// The pendulum constants.
-    pub fn body(&self) -> &Body {
-        &self.body
-    }
-
-    /// The ankle torques, θ̈ and the rate of the internal state at time `t` (one-sided
-    /// limit `side`) in state (θ, ω, x): all an RK4 stage needs.
-    #[inline]
-    fn torques(
-        &self,
-        t: f64,
-        side: Side,
-        theta: f64,
-        omega: f64,
-        x: &Inner,
-        history: &mut History,
-    ) -> Torques {
-        let accel_mps2 = self.profile.accel_mps2(t, side);
-        let accel_body_mps2 = self.facing_sign * accel_mps2;
-        let passive_nm = self.stiffness * theta + self.damping * omega;
-        let on =
-            t > self.controller_onset_s || (t == self.controller_onset_s && side == Side::Right);
-        let mut inner_rate = [0.0; 3];
-        let active_demand_nm = match self.controller {
-            Controller::None => self.hold_nm,
-            Controller::Report(r) => {
-                if on {
-                    r.gain_nm_per_rad(theta, omega) * theta
-                } else {
-                    self.hold_nm
-                }
-            }
-            Controller::DelayedPd(pd) => {
-                // The gravito-inertial vertical, sensed with the delay (eq. M10).
-                let lean_input = || {
-                    let a_b_d = self.facing_sign * self.profile.accel_mps2(t - pd.delay_s, side);
-                    (a_b_d / GRAVITY_MPS2).atan()
-                };
-                let reference = if pd.lean_weight == 0.0 {
-                    0.0
-                } else if pd.lean_time_constant_s > 0.0 {
-                    inner_rate[LEAN] = (lean_input() - x[LEAN]) / pd.lean_time_constant_s;
-                    pd.lean_weight * x[LEAN]
-                } else {
-                    pd.lean_weight * lean_input()
-                };
-                let command = if on {
-                    let delayed = if pd.delay_s > 0.0 {
-                        history.at(t - pd.delay_s)
-                    } else {
-                        (theta, omega)
-                    };
-                    let u = pd.command_nm(delayed, reference, self.stiffness);
-                    if pd.accel_gain_nms2_per_rad != 0.0 {
-                        u + pd.accel_gain_nms2_per_rad * history.alpha_at(t - pd.delay_s)
-                    } else {
-                        u
-                    }
-                } else {
-                    self.hold_nm
-                };
-                match &pd.activation {
-                    None => command,
-                    Some(act) => {
-                        let command = command.clamp(-self.max_dorsi, self.max_plantar);
-                        inner_rate[ACT] = x[ACT_RATE];
-                        inner_rate[ACT_RATE] =
-                            act.torque_acceleration(command, x[ACT], x[ACT_RATE]);
-                        x[ACT]
-                    }
-                }
-            }
-        };
-        let demand_nm = passive_nm + active_demand_nm;
-        let muscle_nm = demand_nm.clamp(-self.max_dorsi, self.max_plantar);
-        let sc = dynamics::sin_cos(theta);
-        let ankle_nm = if self.foot_limits_torque {
-            let (hi, lo) = dynamics::foot_torque_limits_nm(
-                &self.body,
-                sc,
-                omega,
-                accel_body_mps2,
-                self.toe_m,
-                self.heel_m,
-            );
-            if hi >= lo {
-                muscle_nm.clamp(lo, hi)
-            } else {
-                // F_z would be negative whatever the torque: the feet are unloaded
-                // and transmit nothing (the run ends as `Unloaded`).
-                0.0
-            }
-        } else {
-            muscle_nm
-        };
-        let alpha_radps2 =
-            dynamics::angular_acceleration_radps2(&self.body, sc, accel_body_mps2, ankle_nm);
-        Torques {
-            accel_mps2,
-            accel_body_mps2,
-            passive_nm,
-            active_demand_nm,
-            demand_nm,
-            muscle_nm,
-            ankle_nm,
-            alpha_radps2,
-            sc,
-            inner_rate,
-        }
-    }
-
-    /// The internal state at t = 0: the active torque at its hold value, at rest, and
-    /// the lean filter settled on the gravito-inertial vertical of the start.
-    pub fn initial_inner(&self) -> Inner {
-        let mut x = [0.0; 3];
-        if let Controller::DelayedPd(pd) = self.controller {
-            if pd.activation.is_some() {
-                x[ACT] = self.hold_nm;
-            }
-            if pd.lean_weight != 0.0 && pd.lean_time_constant_s > 0.0 {
-                let a_b = self.facing_sign * self.profile.accel_mps2(-pd.delay_s, Side::Right);
-                x[LEAN] = (a_b / GRAVITY_MPS2).atan();
-            }
-        }
-        x
-    }
-
-    /// Evaluates the model at time `t` (one-sided limit `side`) in state (θ, ω):
-    /// torques, θ̈, ground force and extrapolated CoM. `history` supplies delayed states.
-    #[inline]
-    pub fn observe(
-        &self,
-        t: f64,
-        side: Side,
-        theta: f64,
-        omega: f64,
-        x: &Inner,
-        history: &mut History,
-    ) -> Observation {
-        let q = self.torques(t, side, theta, omega, x, history);
-        Observation {
-            accel_mps2: q.accel_mps2,
-            accel_body_mps2: q.accel_body_mps2,
-            passive_nm: q.passive_nm,
-            active_demand_nm: q.active_demand_nm,
-            demand_nm: q.demand_nm,
-            muscle_nm: q.muscle_nm,
-            ankle_nm: q.ankle_nm,
-            alpha_radps2: q.alpha_radps2,
-            fz_n: dynamics::vertical_force_n(&self.body, q.sc, omega, q.alpha_radps2),
-            xcom_m: dynamics::xcom_m(&self.body, q.sc, omega, q.accel_body_mps2),
-            inner_rate: q.inner_rate,
-        }
-    }
-
-    /// The criterion's (forward, backward) signals: negative while balanced, ≥ 0 once
-    /// it fires (docs/criteria.md, eqs. C1–C4).
-    #[inline]
-    pub fn signals(&self, criterion: Criterion, theta: f64, o: &Observation) -> (f64, f64) {
-        match criterion {
-            Criterion::Angle => (
-                theta - self.forward_limit_rad,
-                -theta - self.backward_limit_rad,
-            ),
-            // The muscles' torque against what the foot can transmit: with the foot
-            // limiting the torque, this is where the foot starts to rotate.
-            Criterion::Cop => (
-                o.muscle_nm - o.fz_n * self.toe_m,
-                -o.muscle_nm - o.fz_n * self.heel_m,
-            ),
-            Criterion::Xcom => (o.xcom_m - self.toe_m, -o.xcom_m - self.heel_m),
-            Criterion::Torque => (
-                o.demand_nm - self.max_plantar,
-                -o.demand_nm - self.max_dorsi,
-            ),
-        }
-    }
-
-    /// Share of each limit a criterion has used at the peaks (1 = at the limit).
-    fn usage(&self, criterion: Criterion, p: &Peaks) -> (f64, f64) {
-        let (range, fwd, bwd) = match criterion {
-            Criterion::Angle => (
-                &p.theta_rad,
-                self.forward_limit_rad,
-                self.backward_limit_rad,
-            ),
-            Criterion::Cop => (&p.cop_m, self.toe_m, self.heel_m),
-            Criterion::Xcom => (&p.xcom_m, self.toe_m, self.heel_m),
-            Criterion::Torque => (&p.torque_demand_nm, self.max_plantar, self.max_dorsi),
-        };
-        let (hi, lo) = (range.max.value, range.min.value);
-        ((hi / fwd).max(0.0), (-lo / bwd).max(0.0))
-    }
-
-    /// Times where the input or a delayed copy of it has a corner or a jump, in
-    /// (0, duration): the profile's breakpoints and the controller onset, and with a
-    /// feedback delay d also those plus d and plus 2d (where the jump reappears, one
-    /// derivative smoother each time). Steps end exactly on them.
-    fn breakpoints(&self, s: &Scenario) -> Vec<f64> {
-        let mut base = s.profile.breakpoints();
-        if self.controller_onset_s.is_finite() {
-            base.push(self.controller_onset_s);
-        }
-        let d = s.controller.delay_s();
-        let mut all = base.clone();
-        if d > 0.0 {
-            all.extend(base.iter().map(|b| b + d));
-            all.extend(base.iter().map(|b| b + 2.0 * d));
-        }
-        let merge = merge_tolerance_s(s.time_step_s);
-        all.retain(|&b| b > merge && b < s.duration_s - merge);
-        all.sort_by(f64::total_cmp);
-        all.dedup_by(|b, a| *b - *a <= merge);
-        all
-    }
-}
-
-/// Breakpoints closer than this to a grid point or each other are merged \[s\].
-fn merge_tolerance_s(dt: f64) -> f64 {
-    dt * 1e-6
-}
+/// The cancellation flag is read once every this many steps (a few hundred µs of
+/// computing; reading it every step would cost more than it saves).
+pub const CANCEL_CHECK_STEPS: u64 = 1024;
 
 /// Reusable buffers, so that sweeps allocate once per thread.
 #[derive(Debug, Default, Clone)]
@@ -387,81 +80,156 @@ pub fn simulate(
     simulate_in(&mut Workspace::default(), scenario, options)
 }
 
-struct Tracker {
-    peaks: Peaks,
-}
-
-impl Tracker {
-    fn new(t: f64, theta: f64, o: &Observation) -> Tracker {
-        Tracker {
-            peaks: Peaks {
-                theta_rad: Range::at(theta, t),
-                ankle_torque_nm: Range::at(o.ankle_nm, t),
-                torque_demand_nm: Range::at(o.demand_nm, t),
-                cop_m: Range::at(o.ankle_nm / o.fz_n, t),
-                xcom_m: Range::at(o.xcom_m, t),
-            },
-        }
-    }
-
-    #[inline]
-    fn include(&mut self, t: f64, theta: f64, o: &Observation) {
-        let p = &mut self.peaks;
-        p.theta_rad.include(theta, t);
-        p.ankle_torque_nm.include(o.ankle_nm, t);
-        p.torque_demand_nm.include(o.demand_nm, t);
-        p.cop_m.include(o.ankle_nm / o.fz_n, t);
-        p.xcom_m.include(o.xcom_m, t);
-    }
-}
-
-fn record(traj: &mut Trajectory, damping: f64, t: f64, theta: f64, omega: f64, o: &Observation) {
-    let stiffness = if theta.abs() >= STIFFNESS_MIN_THETA_RAD {
-        (o.ankle_nm - damping * omega) / theta
-    } else {
-        f64::NAN
-    };
-    traj.push([
-        t,
-        o.accel_mps2,
-        theta,
-        omega,
-        o.ankle_nm,
-        o.passive_nm,
-        o.ankle_nm - o.passive_nm,
-        stiffness,
-        o.ankle_nm / o.fz_n,
-        o.xcom_m,
-    ]);
-}
-
-/// Runs a scenario, reusing `ws`'s buffers.
-///
-/// The scenario is validated first. The step is `time_step_s`, shortened so that
-/// every breakpoint (profile corners and jumps, controller onset and their delayed
-/// copies) falls on a step end. After each step every enabled criterion's signals
-/// are checked; a sign change is located inside the step on the Hermite dense
-/// output to [`CROSSING_TOLERANCE_S`].
+/// Runs a scenario, reusing `ws`'s buffers. See [`simulate_with`].
 pub fn simulate_in(
     ws: &mut Workspace,
     s: &Scenario,
     options: &RunOptions,
 ) -> Result<SimulationResult, SimulationError> {
+    simulate_with(ws, s, options, RunHooks::default())
+}
+
+/// The state at a step end: time, θ, ω, the controller's internal state, and the
+/// model there (its right limit, for the next step).
+#[derive(Debug, Clone, Copy)]
+struct State {
+    t: f64,
+    theta: f64,
+    omega: f64,
+    inner: Inner,
+    obs: Observation,
+}
+
+/// Runs a scenario, reusing `ws`'s buffers, connected to `hooks`.
+///
+/// The scenario is validated first. The step is `time_step_s`, shortened so that
+/// every breakpoint (profile corners and jumps, controller onset and their delayed
+/// copies) falls on a step end. After each step every enabled criterion's signals
+/// are checked; a sign change is located inside the step on the Hermite dense
+/// output to [`CROSSING_TOLERANCE_S`]. Memory does not grow with the run: the delay
+/// line forgets what no delayed query reaches, and rows go to the sink (only
+/// [`RunOptions::record_trajectory`] keeps them all).
+pub fn simulate_with(
+    ws: &mut Workspace,
+    s: &Scenario,
+    options: &RunOptions,
+    hooks: RunHooks,
+) -> Result<SimulationResult, SimulationError> {
     s.validate()?;
     let model = Model::new(s);
-    let breakpoints = model.breakpoints(s);
-    let dt = s.time_step_s;
-    let duration = s.duration_s;
-    let merge = merge_tolerance_s(dt);
-    let enabled: Vec<Criterion> = s.criteria.enabled.clone();
+    let mut schedule = Schedule::new(&model, s);
+    let Workspace {
+        history,
+        trajectory,
+    } = ws;
+    let mut rows = Rows::new(
+        options.record_trajectory.then_some(&mut *trajectory),
+        hooks.rows,
+    );
+    let mut now = start(&model, s, history);
+    let stopped = |t| Err(SimulationError::Cancelled { time_s: t });
+    if rows
+        .push(&model, now.t, now.theta, now.omega, &now.obs)
+        .is_break()
+    {
+        return stopped(now.t);
+    }
+    let mut watch = Watch::new(&s.criteria.enabled, &model, now.t, now.theta, &now.obs);
+    let mut peaks = PeakTracker::new(now.t, now.theta, &now.obs);
+    let (mut reason, mut fell_s) = (EndReason::Duration, f64::NAN);
+    let mut steps = 0u64;
+    while now.t < s.duration_s {
+        if let Some(r) = watch.stop(options.stop) {
+            reason = r;
+            break;
+        }
+        let cancelled = || hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+        if steps % CANCEL_CHECK_STEPS == 0 && cancelled() {
+            return stopped(now.t);
+        }
+        steps += 1;
+        let (t1, at_breakpoint) = schedule.next();
+        // `now` becomes the step's end, with the model's left limit there.
+        let step = advance(&model, history, &mut now, t1, s.controller.delay_s());
+        if !now.sane() {
+            return Err(now.non_finite());
+        }
+        match watch.step(&model, &step, &now.obs, history) {
+            Some(f) => peaks.include(f.foot_off.time_s, f.theta_rad, &f.observation),
+            None if watch.foot_off().is_none() => peaks.include(t1, now.theta, &now.obs),
+            None => {}
+        }
+        if at_breakpoint {
+            // The right limit, for the next step and the record.
+            let o = model.observe(t1, Side::Right, now.theta, now.omega, &now.inner, history);
+            history.last_mut().alpha_right = o.alpha_radps2;
+            let was_balanced = watch.foot_off().is_none();
+            watch.restart_at(&model, t1, now.theta, &o);
+            if was_balanced {
+                peaks.include(t1, now.theta, &o);
+            }
+            now.obs = o;
+        }
+        if rows
+            .push(&model, t1, now.theta, now.omega, &now.obs)
+            .is_break()
+        {
+            return stopped(t1);
+        }
+        if let Some((r, t)) = fall(&model, &step, &now.obs, history) {
+            (reason, fell_s) = (r, t);
+            break;
+        }
+    }
+    let end = End {
+        reason,
+        time_s: now.t,
+        theta_rad: now.theta,
+        fell_s,
+    };
+    let kept = options.record_trajectory.then(|| trajectory.clone());
+    Ok(finish(
+        &model,
+        &s.criteria.enabled,
+        &watch,
+        peaks,
+        end,
+        kept,
+    ))
+}
 
-    let history = &mut ws.history;
+impl State {
+    /// A run stops when |θ| reaches 90°, so one step past 180° (or a non-finite
+    /// state or torque) is the integrator failing, not the passenger falling.
+    #[inline]
+    fn sane(&self) -> bool {
+        // `&`, not `&&`: no branch per test (the run rarely fails).
+        let (o, x) = (&self.obs, &self.inner);
+        (self.theta.abs() <= std::f64::consts::PI)
+            & self.omega.is_finite()
+            & x[0].is_finite()
+            & x[1].is_finite()
+            & x[2].is_finite()
+            & o.demand_nm.is_finite()
+            & o.fz_n.is_finite()
+            & o.xcom_m.is_finite()
+    }
+
+    /// The error of a state that is not [`State::sane`].
+    #[cold]
+    fn non_finite(&self) -> SimulationError {
+        SimulationError::NonFinite {
+            time_s: self.t,
+            theta_rad: self.theta,
+            omega_radps: self.omega,
+        }
+    }
+}
+
+/// The initial state, pushed as the delay line's first node.
+fn start(model: &Model, s: &Scenario, history: &mut History) -> State {
+    let (theta, omega) = (s.initial.theta_rad, s.initial.omega_radps);
     history.clear();
-    let max_delay_s = s.controller.delay_s();
-    let traj = &mut ws.trajectory;
-    traj.clear();
-
-    let (mut theta, mut omega) = (s.initial.theta_rad, s.initial.omega_radps);
     history.push(Node {
         t: 0.0,
         theta,
@@ -470,316 +238,157 @@ pub fn simulate_in(
         alpha_right: 0.0,
         inv_h: 0.0,
     });
-    let mut inner = model.initial_inner();
-    let mut obs = model.observe(0.0, Side::Right, theta, omega, &inner, history);
-    {
-        let n0 = history.last_mut();
-        n0.alpha_left = obs.alpha_radps2;
-        n0.alpha_right = obs.alpha_radps2;
+    let inner = model.initial_inner();
+    let obs = model.observe(0.0, Side::Right, theta, omega, &inner, history);
+    let n0 = history.last_mut();
+    n0.alpha_left = obs.alpha_radps2;
+    n0.alpha_right = obs.alpha_radps2;
+    State {
+        t: 0.0,
+        theta,
+        omega,
+        inner,
+        obs,
     }
-    if options.record_trajectory {
-        record(traj, model.damping, 0.0, theta, omega, &obs);
-    }
-    let mut tracker = Tracker::new(0.0, theta, &obs);
-    let mut crossings: [Option<Crossing>; 4] = [None; 4];
-    let mut foot_off: Option<(f64, Criterion, Direction)> = None;
-    // Signals at the start and the end of the current step, per enabled criterion.
-    let mut sig = [(0.0, 0.0); 4];
-    let mut sig_end = [(0.0, 0.0); 4];
-    for (k, &c) in enabled.iter().enumerate() {
-        sig[k] = model.signals(c, theta, &obs);
-    }
-    let mut crossed = 0usize;
-    // A criterion already past its limit at t = 0 fires at 0.
-    for (k, &c) in enabled.iter().enumerate() {
-        let (f, b) = sig[k];
-        if f >= 0.0 || b >= 0.0 {
-            let direction = if f >= 0.0 {
-                Direction::Forward
-            } else {
-                Direction::Backward
-            };
-            crossings[c.index()] = Some(Crossing {
-                time_s: 0.0,
-                direction,
-            });
-            crossed += 1;
-            if foot_off.is_none() {
-                foot_off = Some((0.0, c, direction));
-            }
+}
+
+/// The step ends: the uniform grid n·dt, with steps shortened to end exactly on
+/// every breakpoint; the grid resumes afterwards (no accumulated rounding).
+struct Schedule {
+    breakpoints: Vec<f64>,
+    next_breakpoint: usize,
+    grid: usize,
+    dt: f64,
+    duration: f64,
+    merge: f64,
+}
+
+impl Schedule {
+    fn new(model: &Model, s: &Scenario) -> Schedule {
+        Schedule {
+            breakpoints: model.breakpoints(s),
+            next_breakpoint: 0,
+            grid: 0,
+            dt: s.time_step_s,
+            duration: s.duration_s,
+            merge: merge_tolerance_s(s.time_step_s),
         }
     }
 
-    let mut t = 0.0;
-    let mut grid = 0usize;
-    let mut next_bp = 0usize;
-    let mut end_reason = EndReason::Duration;
-    // When the body reached 90° or the feet unloaded (located), if the run ended so.
-    let mut fell_s = f64::NAN;
-
-    'run: while t < duration {
-        if foot_off.is_some() && options.stop == StopRule::FootOff {
-            end_reason = EndReason::FootOff;
-            break;
-        }
-        if !enabled.is_empty() && crossed == enabled.len() {
-            end_reason = EndReason::AllCriteria;
-            break;
-        }
-        // The next step end: the next grid point, or an earlier breakpoint.
-        let t_grid = ((grid + 1) as f64 * dt).min(duration);
-        let (t1, on_grid, at_bp) = match breakpoints.get(next_bp) {
-            Some(&b) if b < t_grid - merge => (b, false, true),
-            Some(&b) if b <= t_grid + merge => (b, true, true),
+    /// The next step end, and whether it is a breakpoint: the next grid point, or
+    /// an earlier breakpoint (one within the merge tolerance of it replaces it).
+    #[inline]
+    fn next(&mut self) -> (f64, bool) {
+        let t_grid = ((self.grid + 1) as f64 * self.dt).min(self.duration);
+        let (t1, on_grid, at_bp) = match self.breakpoints.get(self.next_breakpoint) {
+            Some(&b) if b < t_grid - self.merge => (b, false, true),
+            Some(&b) if b <= t_grid + self.merge => (b, true, true),
             _ => (t_grid, true, false),
         };
         if at_bp {
-            next_bp += 1;
+            self.next_breakpoint += 1;
         }
         if on_grid {
-            grid += 1;
+            self.grid += 1;
         }
-        let start = *history
-            .nodes()
-            .last()
-            .expect("history starts with the initial state");
-        let (th1, om1, inner1) = rk4_step(
-            t,
-            t1,
-            (theta, omega),
-            inner,
-            (obs.alpha_radps2, obs.inner_rate),
-            |tt, side, th, om, x| {
-                let q = model.torques(tt, side, th, om, x, history);
-                (q.alpha_radps2, q.inner_rate)
-            },
-        );
-        // A run stops when |θ| reaches 90°, so one step past 180° (or a non-finite
-        // state or torque) is the integrator failing, not the passenger falling.
-        // A state that has decayed below the smallest normal number is flushed to 0:
-        // subnormal arithmetic is 40× slower here, and such a state is at rest to
-        // 1e-308 rad (docs/model.md, "Numerical method").
-        let flush = |v: f64| if v.abs() < f64::MIN_POSITIVE { 0.0 } else { v };
-        let (th1, om1) = (flush(th1), flush(om1));
-        let inner1 = inner1.map(flush);
-        let obs_left = model.observe(t1, Side::Left, th1, om1, &inner1, history);
-        let sane = th1.abs() <= std::f64::consts::PI
-            && om1.is_finite()
-            && inner1.iter().all(|v| v.is_finite())
-            && obs_left.demand_nm.is_finite()
-            && obs_left.fz_n.is_finite()
-            && obs_left.xcom_m.is_finite();
-        if !sane {
-            return Err(SimulationError::NonFinite {
-                time_s: t1,
-                theta_rad: th1,
-                omega_radps: om1,
-            });
-        }
-        let end = Node {
-            t: t1,
-            theta: th1,
-            omega: om1,
-            alpha_left: obs_left.alpha_radps2,
-            alpha_right: obs_left.alpha_radps2,
-            inv_h: 0.0,
-        };
-        history.push(end);
-        // The delayed queries of later steps reach back to t − d at the earliest.
-        history.forget_before(t - max_delay_s);
-        // The internal state between the step's ends, for locating crossings: cubic
-        // Hermite from its values and rates at both ends, like θ and ω.
-        let (t0, x0, dx0, dx1) = (t, inner, obs.inner_rate, obs_left.inner_rate);
-        let dense_inner = move |tau: f64| -> Inner {
-            std::array::from_fn(|i| history::hermite(t0, t1, x0[i], dx0[i], inner1[i], dx1[i], tau))
-        };
+        (t1, at_bp)
+    }
+}
 
-        // Criteria over (t, t1]. Fast path: no signal reached zero in this step.
-        let mut fired = false;
-        for k in 0..enabled.len() {
-            let s1 = model.signals(enabled[k], th1, &obs_left);
-            fired |= (s1.0 >= 0.0 || s1.1 >= 0.0) && crossings[enabled[k].index()].is_none();
-            sig_end[k] = s1;
-        }
-        let mut step_foot_off: Option<(f64, Criterion, Direction, f64, f64, Observation)> = None;
-        if fired {
-            for (k, &c) in enabled.iter().enumerate() {
-                let (f1, b1) = sig_end[k];
-                let (f0, b0) = sig[k];
-                if crossings[c.index()].is_some() {
-                    continue;
-                }
-                let mut best: Option<(f64, Direction)> = None;
-                for (g0, g1, dir, sign) in [
-                    (f0, f1, Direction::Forward, 0usize),
-                    (b0, b1, Direction::Backward, 1usize),
-                ] {
-                    if g1 < 0.0 {
-                        continue;
-                    }
-                    let tc = if g0 >= 0.0 {
-                        t
-                    } else {
-                        locate_crossing(
-                            |tau| {
-                                let (th, om) = history::interpolate(&start, &end, tau);
-                                let x = dense_inner(tau);
-                                let o = model.observe(tau, Side::Right, th, om, &x, history);
-                                let (sf, sb) = model.signals(c, th, &o);
-                                if sign == 0 {
-                                    sf
-                                } else {
-                                    sb
-                                }
-                            },
-                            t,
-                            g0,
-                            t1,
-                            g1,
-                            CROSSING_TOLERANCE_S,
-                        )
-                    };
-                    if best.is_none_or(|(tb, _)| tc < tb) {
-                        best = Some((tc, dir));
-                    }
-                }
-                if let Some((tc, direction)) = best {
-                    crossings[c.index()] = Some(Crossing {
-                        time_s: tc,
-                        direction,
-                    });
-                    crossed += 1;
-                    if foot_off.is_none() && step_foot_off.as_ref().is_none_or(|x| tc < x.0) {
-                        let (th, om, x) = if tc <= t {
-                            (start.theta, start.omega, inner)
-                        } else {
-                            let (th, om) = history::interpolate(&start, &end, tc);
-                            (th, om, dense_inner(tc))
-                        };
-                        let o = model.observe(tc, Side::Right, th, om, &x, history);
-                        step_foot_off = Some((tc, c, direction, th, om, o));
-                    }
-                }
-            }
-        }
-        sig[..enabled.len()].copy_from_slice(&sig_end[..enabled.len()]);
-        if let Some((tc, c, direction, th, _om, o)) = step_foot_off {
-            tracker.include(tc, th, &o);
-            foot_off = Some((tc, c, direction));
-        } else if foot_off.is_none() {
-            tracker.include(t1, th1, &obs_left);
-        }
+/// One step's dense output: its two ends (as delay-line nodes) and the internal
+/// state and its rate at both. Between the ends θ and ω are the delay line's cubic
+/// Hermite, and so is the internal state: events are located on it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Step {
+    /// The left end.
+    pub start: Node,
+    /// The right end.
+    pub end: Node,
+    x0: Inner,
+    dx0: Inner,
+    x1: Inner,
+    dx1: Inner,
+}
 
-        // The right limit at a breakpoint, for the next step and the record.
-        obs = if at_bp {
-            let o = model.observe(t1, Side::Right, th1, om1, &inner1, history);
-            history.last_mut().alpha_right = o.alpha_radps2;
-            let was_balanced = foot_off.is_none();
-            for (k, &c) in enabled.iter().enumerate() {
-                sig[k] = model.signals(c, th1, &o);
-                // A jump at the breakpoint can push a signal past zero at t1⁺ itself
-                // (and it may fall back within the next step): it fires here.
-                let (f, b) = sig[k];
-                if crossings[c.index()].is_none() && (f >= 0.0 || b >= 0.0) {
-                    let direction = if f >= 0.0 {
-                        Direction::Forward
-                    } else {
-                        Direction::Backward
-                    };
-                    crossings[c.index()] = Some(Crossing {
-                        time_s: t1,
-                        direction,
-                    });
-                    crossed += 1;
-                    if foot_off.is_none() {
-                        foot_off = Some((t1, c, direction));
-                    }
-                }
-            }
-            if was_balanced {
-                tracker.include(t1, th1, &o);
-            }
-            o
-        } else {
-            obs_left
-        };
-        if options.record_trajectory {
-            record(traj, model.damping, t1, th1, om1, &obs);
-        }
-        t = t1;
-        theta = th1;
-        inner = inner1;
-        omega = om1;
-        // The run ends when the body reaches 90° or the feet unload; the instant is
-        // located inside the step like a criterion's, for `Outcome::Fell`.
-        let half_pi = std::f64::consts::FRAC_PI_2;
-        if theta.abs() >= half_pi {
-            end_reason = EndReason::Fell;
-            fell_s = locate_crossing(
-                |tau| history::interpolate(&start, &end, tau).0.abs() - half_pi,
-                start.t,
-                start.theta.abs() - half_pi,
-                t1,
-                th1.abs() - half_pi,
-                CROSSING_TOLERANCE_S,
-            );
-            break 'run;
-        }
-        if obs.fz_n <= 0.0 {
-            end_reason = EndReason::Unloaded;
-            let mut unloading = |tau: f64| {
-                let (th, om) = history::interpolate(&start, &end, tau);
-                let x = dense_inner(tau);
-                -model.observe(tau, Side::Right, th, om, &x, history).fz_n
-            };
-            let g0 = unloading(start.t);
-            fell_s = if g0 >= 0.0 {
-                start.t
-            } else {
-                locate_crossing(unloading, start.t, g0, t1, -obs.fz_n, CROSSING_TOLERANCE_S)
-            };
-            break 'run;
-        }
+impl Step {
+    /// (θ, ω, x) at the left end.
+    #[inline]
+    pub fn start_state(&self) -> (f64, f64, Inner) {
+        (self.start.theta, self.start.omega, self.x0)
     }
 
-    let peaks = tracker.peaks;
-    let criteria = ALL_CRITERIA
-        .iter()
-        .filter(|c| enabled.contains(c))
-        .map(|&c| {
-            let (usage_forward, usage_backward) = model.usage(c, &peaks);
-            CriterionResult {
-                criterion: c,
-                crossing: crossings[c.index()],
-                usage_forward,
-                usage_backward,
-            }
-        })
-        .collect();
-    let outcome = match foot_off {
-        Some((time_s, criterion, direction)) => Outcome::LostBalance {
-            time_s,
-            criterion,
-            direction,
+    /// (θ, ω, x) at `tau` inside the step, by cubic Hermite.
+    #[inline]
+    pub fn at(&self, tau: f64) -> (f64, f64, Inner) {
+        let (th, om) = history::interpolate(&self.start, &self.end, tau);
+        let (t0, t1) = (self.start.t, self.end.t);
+        let x = std::array::from_fn(|i| {
+            history::hermite(
+                t0,
+                t1,
+                self.x0[i],
+                self.dx0[i],
+                self.x1[i],
+                self.dx1[i],
+                tau,
+            )
+        });
+        (th, om, x)
+    }
+}
+
+/// Advances `now` to `t1` by one RK4 step (it then holds the model's left limit at
+/// `t1`), appends the new node to the delay line, which then forgets what no later
+/// query (back to t − `max_delay_s`) reaches, and returns the step's dense output.
+/// A state that has decayed below the smallest normal number is flushed to 0:
+/// subnormal arithmetic is 40× slower here, and such a state is at rest to 1e-308
+/// rad (docs/model.md, "Numerical method").
+#[inline(always)]
+fn advance(
+    model: &Model,
+    history: &mut History,
+    now: &mut State,
+    t1: f64,
+    max_delay_s: f64,
+) -> Step {
+    let start = *history
+        .nodes()
+        .last()
+        .expect("history starts with the initial state");
+    let (t0, x0, dx0) = (now.t, now.inner, now.obs.inner_rate);
+    let (th1, om1, x1) = rk4_step(
+        t0,
+        t1,
+        (now.theta, now.omega),
+        x0,
+        (now.obs.alpha_radps2, dx0),
+        |tt, side, th, om, x| {
+            let q = model.torques(tt, side, th, om, x, history);
+            (q.alpha_radps2, q.inner_rate)
         },
-        None if matches!(end_reason, EndReason::Fell | EndReason::Unloaded) => Outcome::Fell {
-            time_s: fell_s,
-            direction: if theta >= 0.0 {
-                Direction::Forward
-            } else {
-                Direction::Backward
-            },
-        },
-        None => Outcome::Balanced,
+    );
+    let flush = |v: f64| if v.abs() < f64::MIN_POSITIVE { 0.0 } else { v };
+    let (th1, om1, x1) = (flush(th1), flush(om1), x1.map(flush));
+    now.obs = model.observe(t1, Side::Left, th1, om1, &x1, history);
+    (now.t, now.theta, now.omega, now.inner) = (t1, th1, om1, x1);
+    let end = Node {
+        t: t1,
+        theta: th1,
+        omega: om1,
+        alpha_left: now.obs.alpha_radps2,
+        alpha_right: now.obs.alpha_radps2,
+        inv_h: 0.0,
     };
-    Ok(SimulationResult {
-        outcome,
-        criteria,
-        peaks,
-        end_s: t,
-        end_reason,
-        trajectory: options.record_trajectory.then(|| traj.clone()),
-    })
+    history.push(end);
+    history.forget_before(t0 - max_delay_s);
+    Step {
+        start,
+        end,
+        x0,
+        dx0,
+        x1,
+        dx1: now.obs.inner_rate,
+    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,10 @@
-//! The recorded trajectory: one row per integration node, as columns.
+//! The recorded trajectory: one row per integration node, as columns, and where
+//! rows go while a run computes them ([`TrajectorySink`]): kept in memory
+//! ([`Trajectory`]), thinned to a bounded copy ([`Thinned`]), or streamed to a file
+//! by the caller.
 
 use serde::Serialize;
+use std::ops::ControlFlow;
 
 /// Column names, in order, as written to CSV.
 pub const TRAJECTORY_COLUMNS: [&str; 10] = [
@@ -100,5 +104,134 @@ impl Trajectory {
             &mut self.cop_m,
             &mut self.xcom_m,
         ]
+    }
+}
+
+/// Where a run's trajectory rows go, one at a time, as they are computed: the
+/// first at t = 0, then one per step end (the values after a jump at a breakpoint).
+/// Rows come in the order of [`TRAJECTORY_COLUMNS`]. Returning
+/// [`ControlFlow::Break`] stops the run (a sink that cannot write, say), which then
+/// ends with [`crate::SimulationError::Cancelled`].
+pub trait TrajectorySink {
+    /// Takes one row.
+    fn row(&mut self, row: &[f64; 10]) -> ControlFlow<()>;
+}
+
+impl TrajectorySink for Trajectory {
+    fn row(&mut self, row: &[f64; 10]) -> ControlFlow<()> {
+        self.push(*row);
+        ControlFlow::Continue(())
+    }
+}
+
+/// A bounded copy of a trajectory of any length, for figures: every row while it
+/// holds fewer than `max_rows`; whenever it reaches `max_rows` it drops every other
+/// row it kept and keeps every second row from then on (then every 4th, 8th, …).
+/// So it holds at most `max_rows` rows, evenly spaced in steps (every k-th row
+/// from the first, k a power of 2), plus the run's last row. A run of fewer rows
+/// is kept whole, bit for bit.
+#[derive(Debug, Clone)]
+pub struct Thinned {
+    kept: Trajectory,
+    max_rows: usize,
+    /// Keep every `stride`-th row.
+    stride: u64,
+    /// Rows seen.
+    seen: u64,
+    /// The last row seen, if it was not kept.
+    last: Option<[f64; 10]>,
+}
+
+impl Thinned {
+    /// An empty copy that will hold at most `max_rows` (≥ 2) rows plus the last.
+    pub fn new(max_rows: usize) -> Thinned {
+        Thinned {
+            kept: Trajectory::default(),
+            max_rows: max_rows.max(2),
+            stride: 1,
+            seen: 0,
+            last: None,
+        }
+    }
+
+    /// Every `k`-th row is kept: 1 until the run outgrew `max_rows`.
+    pub fn stride(&self) -> u64 {
+        self.stride
+    }
+
+    /// The rows kept, and the last row seen.
+    pub fn into_trajectory(self) -> Trajectory {
+        let mut t = self.kept;
+        if let Some(row) = self.last {
+            t.push(row);
+        }
+        t
+    }
+}
+
+impl TrajectorySink for Thinned {
+    fn row(&mut self, row: &[f64; 10]) -> ControlFlow<()> {
+        if self.seen % self.stride == 0 {
+            if self.kept.len() == self.max_rows {
+                // Keep rows 0, 2, 4, … of those kept: every (2·stride)-th row.
+                for c in self.kept.columns_mut() {
+                    let mut i = 0;
+                    c.retain(|_| {
+                        i += 1;
+                        i % 2 == 1
+                    });
+                }
+                self.stride *= 2;
+            }
+            if self.seen % self.stride == 0 {
+                self.kept.push(*row);
+                self.last = None;
+            } else {
+                self.last = Some(*row);
+            }
+        } else {
+            self.last = Some(*row);
+        }
+        self.seen += 1;
+        ControlFlow::Continue(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(i: u64) -> [f64; 10] {
+        [i as f64; 10]
+    }
+
+    /// Short runs are kept whole; long ones hold at most `max_rows` evenly spaced
+    /// rows from the first, plus the last.
+    #[test]
+    fn thinned_copies_are_bounded_and_evenly_spaced() {
+        let mut short = Thinned::new(8);
+        for i in 0..8 {
+            let _ = short.row(&row(i));
+        }
+        assert_eq!(short.stride(), 1);
+        assert_eq!(
+            short.into_trajectory().time_s,
+            (0..8).map(|i| i as f64).collect::<Vec<_>>()
+        );
+        for n in [9u64, 100, 1001, 100_000] {
+            let mut t = Thinned::new(10);
+            for i in 0..n {
+                let _ = t.row(&row(i));
+            }
+            let k = t.stride();
+            let kept = t.into_trajectory().time_s;
+            assert!(kept.len() <= 11, "{n}: {}", kept.len());
+            assert_eq!(*kept.last().unwrap(), (n - 1) as f64);
+            let body = &kept[..kept.len() - usize::from((n - 1) % k != 0)];
+            for (j, v) in body.iter().enumerate() {
+                assert_eq!(*v, (j as u64 * k) as f64, "{n}");
+            }
+            assert!(body.len() * 2 > 10 || n < 20, "{n}: at least half full");
+        }
     }
 }

@@ -1,0 +1,289 @@
+//! Events: when a signal that is negative while nothing has happened reaches zero.
+//!
+//! One locator, [`crossing`], serves every event of a run: each balance criterion's
+//! forward and backward signals ([`Watch`]), the body reaching 90° and the feet
+//! unloading ([`fall`]). A crossing inside a step is located on the step's cubic
+//! Hermite dense output (Illinois regula falsi) to a bracket of
+//! [`CROSSING_TOLERANCE_S`], not rounded to the step; a signal already at or past
+//! zero at an instant (the start, or just after a jump at a breakpoint) fires there.
+
+use crate::criteria::{Criterion, Direction};
+use crate::equations::{Model, Observation};
+use crate::history::History;
+use crate::outcome::{Crossing, EndReason};
+use crate::profile::Side;
+use crate::simulation::{Step, StopRule};
+
+/// Crossings are located to a bracket narrower than this \[s\].
+pub const CROSSING_TOLERANCE_S: f64 = 1e-12;
+
+/// The first time in `[t0, t1]` at which the signal `g` is at or past zero, given
+/// its values `g0 = g(t0)` and `g1 = g(t1)`: `t0` if `g0 ≥ 0`, `None` if `g1 < 0`,
+/// else located inside by [`locate_crossing`] on `g`, which is evaluated only
+/// then. With `t0 = t1` it says whether the signal fires at that instant.
+#[inline]
+pub fn crossing(t0: f64, g0: f64, t1: f64, g1: f64, g: impl FnMut(f64) -> f64) -> Option<f64> {
+    if g1 < 0.0 {
+        None
+    } else if g0 >= 0.0 {
+        Some(t0)
+    } else {
+        Some(locate_crossing(g, t0, g0, t1, g1, CROSSING_TOLERANCE_S))
+    }
+}
+
+/// Finds `t` in `(a, b]` where `g` crosses zero, given `g(a) < 0 ≤ g(b)`, to a
+/// bracket narrower than `tol_s`: the Illinois variant of regula falsi, with a
+/// bisection every fourth iteration as a guard. Returns the bracket's upper end,
+/// the earliest time known to be at or past the crossing.
+pub fn locate_crossing(
+    mut g: impl FnMut(f64) -> f64,
+    mut a: f64,
+    mut ga: f64,
+    mut b: f64,
+    mut gb: f64,
+    tol_s: f64,
+) -> f64 {
+    let mut last_side = 0i8;
+    for iter in 0..200 {
+        if b - a <= tol_s {
+            break;
+        }
+        let falsi = (a * gb - b * ga) / (gb - ga);
+        let c = if iter % 4 == 3 || !(falsi > a && falsi < b) {
+            0.5 * (a + b)
+        } else {
+            falsi
+        };
+        let gc = g(c);
+        if gc >= 0.0 {
+            b = c;
+            gb = gc;
+            if last_side == -1 {
+                ga *= 0.5;
+            }
+            last_side = -1;
+        } else {
+            a = c;
+            ga = gc;
+            if last_side == 1 {
+                gb *= 0.5;
+            }
+            last_side = 1;
+        }
+    }
+    b
+}
+
+/// The earlier of a criterion's two crossings in `[t0, t1]` (forward on a tie), from
+/// its (forward, backward) signals at both ends; `g(τ)` gives both inside.
+#[inline]
+fn pair_crossing(
+    t0: f64,
+    (f0, b0): (f64, f64),
+    t1: f64,
+    (f1, b1): (f64, f64),
+    mut g: impl FnMut(f64) -> (f64, f64),
+) -> Option<(f64, Direction)> {
+    let forward = crossing(t0, f0, t1, f1, |tau| g(tau).0).map(|t| (t, Direction::Forward));
+    let backward = crossing(t0, b0, t1, b1, |tau| g(tau).1).map(|t| (t, Direction::Backward));
+    match (forward, backward) {
+        (Some(f), Some(b)) => Some(if b.0 < f.0 { b } else { f }),
+        (f, b) => f.or(b),
+    }
+}
+
+/// Foot-off: the earliest crossing of any enabled criterion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootOff {
+    /// When \[s\].
+    pub time_s: f64,
+    /// The criterion that fired first.
+    pub criterion: Criterion,
+    /// Which way.
+    pub direction: Direction,
+}
+
+/// A foot-off found inside a step, with the state there (for the peaks).
+#[derive(Debug, Clone, Copy)]
+pub struct FootOffAt {
+    /// The foot-off.
+    pub foot_off: FootOff,
+    /// θ there \[rad\].
+    pub theta_rad: f64,
+    /// The model there.
+    pub observation: Observation,
+}
+
+/// The enabled criteria: their signals at the last step's end and their first
+/// crossings.
+#[derive(Debug, Clone)]
+pub struct Watch<'c> {
+    enabled: &'c [Criterion],
+    /// (forward, backward) signals at the current time, per enabled criterion.
+    signals: [(f64, f64); 4],
+    crossings: [Option<Crossing>; 4],
+    crossed: usize,
+    foot_off: Option<FootOff>,
+}
+
+impl<'c> Watch<'c> {
+    /// Starts watching at `t` in state θ with the model's `o`; a criterion already
+    /// past its limit there fires at `t`.
+    pub fn new(
+        enabled: &'c [Criterion],
+        model: &Model,
+        t: f64,
+        theta: f64,
+        o: &Observation,
+    ) -> Self {
+        let mut w = Watch {
+            enabled,
+            signals: [(0.0, 0.0); 4],
+            crossings: [None; 4],
+            crossed: 0,
+            foot_off: None,
+        };
+        w.restart_at(model, t, theta, o);
+        w
+    }
+
+    /// The first crossings, indexed by [`Criterion::index`].
+    pub fn crossings(&self) -> &[Option<Crossing>; 4] {
+        &self.crossings
+    }
+
+    /// The earliest crossing, if any criterion has fired.
+    pub fn foot_off(&self) -> Option<FootOff> {
+        self.foot_off
+    }
+
+    /// Why the run should stop now, if it should.
+    #[inline]
+    pub fn stop(&self, rule: StopRule) -> Option<EndReason> {
+        if self.foot_off.is_some() && rule == StopRule::FootOff {
+            Some(EndReason::FootOff)
+        } else if !self.enabled.is_empty() && self.crossed == self.enabled.len() {
+            Some(EndReason::AllCriteria)
+        } else {
+            None
+        }
+    }
+
+    fn fire(&mut self, c: Criterion, time_s: f64, direction: Direction) {
+        self.crossings[c.index()] = Some(Crossing { time_s, direction });
+        self.crossed += 1;
+    }
+
+    /// Takes the signals at `t` from `o` (the right limit after a jump at a
+    /// breakpoint, or the start): a jump can push a signal past zero at `t` itself
+    /// (and it may fall back within the next step), so it fires at `t`.
+    pub fn restart_at(&mut self, model: &Model, t: f64, theta: f64, o: &Observation) {
+        for (k, &c) in self.enabled.iter().enumerate() {
+            let g = model.signals(c, theta, o);
+            self.signals[k] = g;
+            if self.crossings[c.index()].is_none() {
+                if let Some((_, direction)) = pair_crossing(t, g, t, g, |_| g) {
+                    self.fire(c, t, direction);
+                    self.foot_off.get_or_insert(FootOff {
+                        time_s: t,
+                        criterion: c,
+                        direction,
+                    });
+                }
+            }
+        }
+    }
+
+    /// The crossings inside `step`, from its left end (whose signals are held) to
+    /// its right end, where the model is `left` (its left limit there). Returns the
+    /// foot-off if it happened in this step, with the state there.
+    #[inline]
+    pub fn step(
+        &mut self,
+        model: &Model,
+        step: &Step,
+        left: &Observation,
+        history: &mut History,
+    ) -> Option<FootOffAt> {
+        let (t0, t1) = (step.start.t, step.end.t);
+        let n = self.enabled.len();
+        // Fast path: no signal of a criterion still to fire reached zero.
+        let mut ends = [(0.0, 0.0); 4];
+        let mut fired = false;
+        #[allow(clippy::needless_range_loop)] // (the iterator form is 1 % slower)
+        for k in 0..n {
+            let c = self.enabled[k];
+            let g1 = model.signals(c, step.end.theta, left);
+            fired |= (g1.0 >= 0.0 || g1.1 >= 0.0) && self.crossings[c.index()].is_none();
+            ends[k] = g1;
+        }
+        let mut found: Option<FootOffAt> = None;
+        if fired {
+            for (k, &c) in self.enabled.iter().enumerate() {
+                if self.crossings[c.index()].is_some() {
+                    continue;
+                }
+                let hit = pair_crossing(t0, self.signals[k], t1, ends[k], |tau| {
+                    let (th, om, x) = step.at(tau);
+                    let o = model.observe(tau, Side::Right, th, om, &x, history);
+                    model.signals(c, th, &o)
+                });
+                let Some((tc, direction)) = hit else { continue };
+                self.fire(c, tc, direction);
+                if self.foot_off.is_none() && found.as_ref().is_none_or(|f| tc < f.foot_off.time_s)
+                {
+                    let (th, om, x) = if tc <= t0 {
+                        step.start_state()
+                    } else {
+                        step.at(tc)
+                    };
+                    found = Some(FootOffAt {
+                        foot_off: FootOff {
+                            time_s: tc,
+                            criterion: c,
+                            direction,
+                        },
+                        theta_rad: th,
+                        observation: model.observe(tc, Side::Right, th, om, &x, history),
+                    });
+                }
+            }
+        }
+        self.signals[..n].copy_from_slice(&ends[..n]);
+        if let Some(f) = &found {
+            self.foot_off = Some(f.foot_off);
+        }
+        found
+    }
+}
+
+/// Whether the run ends in this step because the body reached 90° (`Fell`) or the
+/// feet unloaded (`Unloaded`), and when, located inside the step like a criterion's
+/// crossing; `end` is the model at the step's end (its right limit at a breakpoint).
+#[inline]
+pub fn fall(
+    model: &Model,
+    step: &Step,
+    end: &Observation,
+    history: &mut History,
+) -> Option<(EndReason, f64)> {
+    let (start, stop) = (&step.start, &step.end);
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    if stop.theta.abs() >= half_pi {
+        let g = |tau| crate::history::interpolate(start, stop, tau).0.abs() - half_pi;
+        let g0 = start.theta.abs() - half_pi;
+        let t = crossing(start.t, g0, stop.t, stop.theta.abs() - half_pi, g);
+        return t.map(|t| (EndReason::Fell, t));
+    }
+    if end.fz_n <= 0.0 {
+        let mut unloading = |tau: f64| {
+            let (th, om, x) = step.at(tau);
+            -model.observe(tau, Side::Right, th, om, &x, history).fz_n
+        };
+        let g0 = unloading(start.t);
+        let t = crossing(start.t, g0, stop.t, -end.fz_n, unloading);
+        return t.map(|t| (EndReason::Unloaded, t));
+    }
+    None
+}
