@@ -74,7 +74,7 @@ pub(crate) fn stream_rows<T: Send>(
     eval: impl Fn(&mut Workspace, u64) -> (String, T) + Sync + Send,
     mut on_row: impl FnMut(u64, T),
 ) -> CliResult<Streamed> {
-    let _graceful = signals::Graceful::enter();
+    let _graceful = signals::Graceful::enter("finishing the cases in flight");
     let bar = progress(n, what);
     let started = Instant::now();
     let mut interrupted = None;

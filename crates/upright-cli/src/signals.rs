@@ -3,10 +3,12 @@
 //! The signal handler only writes the signal's number to a pipe; a thread reads
 //! it and decides, outside signal context:
 //!
-//! - while a runner that checks between cases is active ([`Graceful`]), the first
-//!   signal is recorded ([`received`]) and the runner stops after the cases in
-//!   flight, writes a valid truncated output and exits with 128 + the signal (130
-//!   for Ctrl-C, 143 for SIGTERM);
+//! - while a command that can stop cleanly is running ([`Graceful`]), the first
+//!   signal is recorded ([`received`]) and raises [`stop_flag`], which stops the
+//!   library's runs within 1024 steps (`upright::RunHooks::cancel`); the command
+//!   then stops (a batch between cases, after or inside the cases in flight),
+//!   writes what it documents (a valid truncated output, or for `simulate`
+//!   nothing) and exits with 128 + the signal (130 for Ctrl-C, 143 for SIGTERM);
 //! - otherwise, and for a second signal always, the run stops at once: its
 //!   temporary files are removed, no target is touched (crate::atomic::abort), and
 //!   the exit status is 128 + the signal.
@@ -15,11 +17,14 @@
 //! until the next run writing the same target removes them (crate::atomic).
 
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
-use std::sync::Once;
+use std::sync::{Mutex, Once};
 
 static WRITE_FD: AtomicI32 = AtomicI32::new(-1);
 static RECEIVED: AtomicI32 = AtomicI32::new(0);
 static GRACEFUL: AtomicBool = AtomicBool::new(false);
+static STOP: AtomicBool = AtomicBool::new(false);
+/// What the first signal does in graceful mode, as told to the user.
+static STOPPING: Mutex<&str> = Mutex::new("");
 
 extern "C" fn on_signal(signal: libc::c_int) {
     let byte = signal as u8;
@@ -61,9 +66,9 @@ pub fn install() {
                 );
                 crate::atomic::abort(128 + signal);
             }
-            errln!(
-                "interrupted: finishing the cases in flight (press Ctrl-C again to stop at once)"
-            );
+            STOP.store(true, Ordering::SeqCst);
+            let stopping = *STOPPING.lock().unwrap_or_else(|e| e.into_inner());
+            errln!("interrupted: {stopping} (press Ctrl-C again to stop at once)");
         });
         for signal in [libc::SIGINT, libc::SIGTERM] {
             // SAFETY: a zeroed sigaction with a valid handler and flags is valid.
@@ -86,16 +91,31 @@ pub fn received() -> Option<i32> {
     }
 }
 
-/// While alive, the first signal only asks the runner to stop between cases.
+/// Raised by the first signal in graceful mode: the cancellation flag of the
+/// library's runs (`upright::RunHooks::cancel`).
+pub fn stop_flag() -> &'static AtomicBool {
+    &STOP
+}
+
+/// While alive, the first signal only asks the command to stop (and raises
+/// [`stop_flag`]); `stopping` says how, e.g. "finishing the cases in flight".
 pub struct Graceful(());
 
 impl Graceful {
     /// Enters graceful mode.
-    pub fn enter() -> Graceful {
+    pub fn enter(stopping: &'static str) -> Graceful {
         install();
+        *STOPPING.lock().unwrap_or_else(|e| e.into_inner()) = stopping;
         GRACEFUL.store(true, Ordering::SeqCst);
         Graceful(())
     }
+}
+
+/// After a signal stopped a command that writes nothing when stopped: removes its
+/// temporary files, says `what`, and exits with 128 + the signal.
+pub fn exit_stopped(signal: i32, what: &str) -> ! {
+    errln!("interrupted: {what}");
+    crate::atomic::abort(128 + signal)
 }
 
 impl Drop for Graceful {

@@ -1,31 +1,165 @@
 //! Writing a trajectory as CSV: a header, then one row per integration node.
 //! Undefined cells (the stiffness where θ ≈ 0) are left empty, never "NaN".
+//!
+//! Rows are streamed as the run computes them ([`CsvRows`], a
+//! [`TrajectorySink`]), so a trajectory of any length takes no memory beyond a
+//! write buffer; `simulate` streams them into the temporary file that is renamed
+//! over `--trajectory` only when the run has succeeded (crate::atomic).
 
 use crate::atomic::write_atomic_with;
 use crate::numbers::write_num;
 use anyhow::Result;
-use std::io::{BufWriter, Write};
+use std::io::{self, BufWriter, Write};
+use std::ops::ControlFlow;
 use std::path::Path;
-use upright::trajectory::{Trajectory, TRAJECTORY_COLUMNS};
+use upright::trajectory::{Trajectory, TrajectorySink, TRAJECTORY_COLUMNS};
 
-/// Writes `trajectory` to `path` atomically.
+/// Trajectory rows written as CSV lines to `w` as they come. The first write
+/// error is kept (and [`CsvRows::finish`] returns it) and stops the run.
+pub struct CsvRows<W: Write> {
+    w: W,
+    line: String,
+    error: Option<io::Error>,
+}
+
+impl<W: Write> CsvRows<W> {
+    /// Writes the header to `w`.
+    pub fn new(mut w: W) -> io::Result<CsvRows<W>> {
+        writeln!(w, "{}", TRAJECTORY_COLUMNS.join(","))?;
+        Ok(CsvRows {
+            w,
+            line: String::with_capacity(256),
+            error: None,
+        })
+    }
+
+    /// Flushes; the first error of any write.
+    pub fn finish(mut self) -> io::Result<W> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.w.flush()?;
+        Ok(self.w)
+    }
+}
+
+impl<W: Write> TrajectorySink for CsvRows<W> {
+    fn row(&mut self, row: &[f64; 10]) -> ControlFlow<()> {
+        if self.error.is_some() {
+            return ControlFlow::Break(());
+        }
+        self.line.clear();
+        for (j, v) in row.iter().enumerate() {
+            if j > 0 {
+                self.line.push(',');
+            }
+            // +0 and the undefined cells, the bulk of a settled run, without the
+            // formatter (the same text as `write_num`: "0" and empty).
+            if v.to_bits() == 0 {
+                self.line.push('0');
+            } else if !v.is_nan() {
+                write_num(&mut self.line, *v).expect("writing to a String cannot fail");
+            }
+        }
+        self.line.push('\n');
+        match self.w.write_all(self.line.as_bytes()) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                self.error = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    }
+}
+
+/// Writes a recorded `trajectory` to `path` atomically.
 pub fn write_trajectory_csv(path: &Path, trajectory: &Trajectory) -> Result<()> {
     write_atomic_with(path, |f| {
-        let mut w = BufWriter::new(f);
-        writeln!(w, "{}", TRAJECTORY_COLUMNS.join(","))?;
-        let mut line = String::new();
+        let mut rows = CsvRows::new(BufWriter::new(f))?;
         for i in 0..trajectory.len() {
-            line.clear();
-            for (j, v) in trajectory.row(i).iter().enumerate() {
-                if j > 0 {
-                    line.push(',');
-                }
-                write_num(&mut line, *v)?;
-            }
-            line.push('\n');
-            w.write_all(line.as_bytes())?;
+            let _ = rows.row(&trajectory.row(i));
         }
-        w.flush()?;
+        rows.finish()?;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use upright::{simulate_with, RunHooks, RunOptions, Scenario, Workspace};
+
+    /// Rows streamed while the run computes them are the same bytes as the recorded
+    /// trajectory written whole, and the run's result is the same.
+    #[test]
+    fn streamed_rows_are_the_recorded_trajectory() {
+        let s = Scenario::builtin_default();
+        let options = RunOptions {
+            record_trajectory: true,
+            ..RunOptions::default()
+        };
+        let mut streamed = CsvRows::new(Vec::new()).unwrap();
+        let r = simulate_with(
+            &mut Workspace::default(),
+            &s,
+            &options,
+            RunHooks {
+                rows: Some(&mut streamed),
+                ..RunHooks::default()
+            },
+        )
+        .unwrap();
+        let streamed = streamed.finish().unwrap();
+        // Every cell by `write_num`, as the trajectory was written before streaming.
+        let tr = r.trajectory.as_ref().unwrap();
+        let mut whole = TRAJECTORY_COLUMNS.join(",") + "\n";
+        for i in 0..tr.len() {
+            for (j, v) in tr.row(i).iter().enumerate() {
+                if j > 0 {
+                    whole.push(',');
+                }
+                write_num(&mut whole, *v).unwrap();
+            }
+            whole.push('\n');
+        }
+        assert_eq!(String::from_utf8(streamed).unwrap(), whole);
+        assert!(tr.len() > 100);
+        let quiet = upright::simulate(&s, &RunOptions::default()).unwrap();
+        assert_eq!(quiet.outcome, r.outcome);
+        assert_eq!(quiet.peaks, r.peaks);
+    }
+
+    /// A sink that cannot write stops the run: `Cancelled`, and the error is kept.
+    #[test]
+    fn a_failing_sink_stops_the_run() {
+        struct Full;
+        impl Write for Full {
+            fn write(&mut self, _: &[u8]) -> io::Result<usize> {
+                Err(io::Error::new(io::ErrorKind::StorageFull, "full"))
+            }
+            fn flush(&mut self) -> io::Result<()> {
+                Ok(())
+            }
+        }
+        let mut rows = CsvRows {
+            w: Full,
+            line: String::new(),
+            error: None,
+        };
+        let r = simulate_with(
+            &mut Workspace::default(),
+            &Scenario::builtin_default(),
+            &RunOptions::default(),
+            RunHooks {
+                rows: Some(&mut rows),
+                ..RunHooks::default()
+            },
+        );
+        assert!(
+            matches!(r, Err(upright::SimulationError::Cancelled { time_s }) if time_s == 0.0),
+            "{r:?}"
+        );
+        let kind = rows.finish().err().map(|e| e.kind());
+        assert_eq!(kind, Some(io::ErrorKind::StorageFull));
+    }
 }

@@ -11,6 +11,7 @@
 //! - `misleading`: runs that used to succeed with a misleading answer.
 //! - `limits`: size guards (`--yes`), the `--threads` cap.
 //! - `interrupts`: Ctrl-C and SIGTERM: exit statuses, truncated outputs, no temp files.
+//! - `memory`: peak RSS of a 10⁷-step run, with and without outputs.
 //! - `streams`: a closed or full stdout, a full stderr.
 
 mod agreement;
@@ -20,6 +21,7 @@ mod errors;
 mod files;
 mod interrupts;
 mod limits;
+mod memory;
 mod misleading;
 mod outputs;
 mod provenance;

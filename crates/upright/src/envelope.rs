@@ -13,14 +13,16 @@
 //! same jerk (true of every case we checked, not proven); where that fails the
 //! answer is still a peak that holds, but not necessarily the largest.
 
+use crate::error::SimulationError;
 use crate::passenger::Facing;
 use crate::population::{Person, Population};
 use crate::profile::{Profile, Trapezoid};
 use crate::scenario::{default_duration_s, Scenario};
 use crate::scenario_file::LoadedScenario;
-use crate::simulation::Workspace;
-use crate::sweep::run_case;
+use crate::simulation::{simulate_with, RunHooks, Workspace};
+use crate::sweep::{CaseResult, CASE_OPTIONS};
 use rayon::prelude::*;
+use std::sync::atomic::AtomicBool;
 
 /// Bisection stops when the bracket is narrower than this \[m/s²\].
 pub const PEAK_TOLERANCE_MPS2: f64 = 0.01;
@@ -168,18 +170,32 @@ pub fn pulse_scenario(
     s
 }
 
+/// Why [`holds`] has no answer.
+enum NoAnswer {
+    /// The cancellation flag was raised: a run stopped, or did not start.
+    Cancelled,
+    /// A case could not be simulated: its message.
+    Error(String),
+}
+
 /// Whether the subjects keep balance at this pulse; returns (ok, share balanced,
 /// simulations), or the first case's error if any case could not be simulated (an
-/// error is never counted as "lost balance").
+/// error is never counted as "lost balance"). Every run stops when `cancel` is
+/// raised (and one started after does not run).
 fn holds(
     spec: &EnvelopeSpec,
     subjects: &Subjects,
-    jerk: f64,
-    peak: f64,
-    facing: Facing,
-) -> Result<(bool, f64, u64), String> {
-    let balanced =
-        |ws: &mut Workspace, s: &Scenario| run_case(ws, s).map(|r| r.foot_off_s().is_none());
+    (jerk, peak, facing): (f64, f64, Facing),
+    cancel: Option<&AtomicBool>,
+) -> Result<(bool, f64, u64), NoAnswer> {
+    let balanced = |ws: &mut Workspace, s: &Scenario| {
+        let hooks = RunHooks { cancel, rows: None };
+        match simulate_with(ws, s, &CASE_OPTIONS, hooks) {
+            Ok(r) => Ok(CaseResult::of(&r).foot_off_s().is_none()),
+            Err(SimulationError::Cancelled { .. }) => Err(NoAnswer::Cancelled),
+            Err(e) => Err(NoAnswer::Error(e.to_string())),
+        }
+    };
     match subjects {
         Subjects::One => {
             let s = pulse_scenario(spec, &spec.base, jerk, peak, facing);
@@ -187,7 +203,7 @@ fn holds(
             Ok((ok, if ok { 1.0 } else { 0.0 }, 1))
         }
         Subjects::Sample { people, share } => {
-            let results: Vec<Result<bool, String>> = people
+            let results: Vec<Result<bool, NoAnswer>> = people
                 .par_iter()
                 .map_init(Workspace::default, |ws, p| {
                     balanced(
@@ -196,6 +212,12 @@ fn holds(
                     )
                 })
                 .collect();
+            if results
+                .iter()
+                .any(|r| matches!(r, Err(NoAnswer::Cancelled)))
+            {
+                return Err(NoAnswer::Cancelled);
+            }
             let mut kept = 0u64;
             for r in results {
                 kept += u64::from(r?);
@@ -217,6 +239,19 @@ pub fn bisect(
     motion: Motion,
     facing: Facing,
 ) -> EnvelopePoint {
+    bisect_with(spec, subjects, jerk, motion, facing, None).expect("nothing cancels it")
+}
+
+/// [`bisect`], stopped when `cancel` is raised: then `None` (every run in flight
+/// stops within a fraction of a second, and no new one starts).
+pub fn bisect_with(
+    spec: &EnvelopeSpec,
+    subjects: &Subjects,
+    jerk: f64,
+    motion: Motion,
+    facing: Facing,
+    cancel: Option<&AtomicBool>,
+) -> Option<EnvelopePoint> {
     let sign = motion.sign();
     let mut sims = 0;
     let point =
@@ -230,22 +265,24 @@ pub fn bisect(
             simulations: sims,
             error,
         };
-    let (ok_hi, share_hi, n) = match holds(spec, subjects, jerk, sign * spec.max_peak_mps2, facing)
-    {
+    let holds = |peak: f64| holds(spec, subjects, (jerk, sign * peak, facing), cancel);
+    let (ok_hi, share_hi, n) = match holds(spec.max_peak_mps2) {
         Ok(x) => x,
-        Err(e) => return point(0.0, None, f64::NAN, sims, Some(e)),
+        Err(NoAnswer::Cancelled) => return None,
+        Err(NoAnswer::Error(e)) => return Some(point(0.0, None, f64::NAN, sims, Some(e))),
     };
     sims += n;
     if ok_hi {
-        return point(spec.max_peak_mps2, None, share_hi, sims, None);
+        return Some(point(spec.max_peak_mps2, None, share_hi, sims, None));
     }
     let (mut lo, mut hi) = (0.0, spec.max_peak_mps2);
     let mut share_lo = f64::NAN;
     while hi - lo > PEAK_TOLERANCE_MPS2 {
         let mid = 0.5 * (lo + hi);
-        let (ok, share, n) = match holds(spec, subjects, jerk, sign * mid, facing) {
+        let (ok, share, n) = match holds(mid) {
             Ok(x) => x,
-            Err(e) => return point(lo, Some(hi), share_lo, sims, Some(e)),
+            Err(NoAnswer::Cancelled) => return None,
+            Err(NoAnswer::Error(e)) => return Some(point(lo, Some(hi), share_lo, sims, Some(e))),
         };
         sims += n;
         if ok {
@@ -257,24 +294,39 @@ pub fn bisect(
     }
     if share_lo.is_nan() {
         // No peak above 0 held: check 0 itself (no pulse at all).
-        let (ok, share, n) = match holds(spec, subjects, jerk, 0.0, facing) {
+        let (ok, share, n) = match holds(0.0) {
             Ok(x) => x,
-            Err(e) => return point(0.0, Some(hi), f64::NAN, sims, Some(e)),
+            Err(NoAnswer::Cancelled) => return None,
+            Err(NoAnswer::Error(e)) => return Some(point(0.0, Some(hi), f64::NAN, sims, Some(e))),
         };
         sims += n;
         share_lo = share;
         if !ok {
             // Balance is lost even without a pulse (e.g. a tilted initial state):
             // unsafe at every peak, said as the smallest unsafe peak being 0.
-            return point(0.0, Some(0.0), share, sims, None);
+            return Some(point(0.0, Some(0.0), share, sims, None));
         }
     }
-    point(lo, Some(hi), share_lo, sims, None)
+    Some(point(lo, Some(hi), share_lo, sims, None))
 }
 
 /// Every point: for each jerk, braking and acceleration, facing forward and
 /// backward (in that order), in parallel on the current rayon pool.
 pub fn envelope(spec: &EnvelopeSpec, subjects: &Subjects) -> Vec<EnvelopePoint> {
+    envelope_with(spec, subjects, None)
+        .into_iter()
+        .map(|p| p.expect("nothing cancels it"))
+        .collect()
+}
+
+/// [`envelope`], stopped when `cancel` is raised: the points it did not finish are
+/// `None` (the runs in flight stop within a fraction of a second, no new one
+/// starts).
+pub fn envelope_with(
+    spec: &EnvelopeSpec,
+    subjects: &Subjects,
+    cancel: Option<&AtomicBool>,
+) -> Vec<Option<EnvelopePoint>> {
     let combos: Vec<(f64, Motion, Facing)> = spec
         .jerks
         .iter()
@@ -290,6 +342,6 @@ pub fn envelope(spec: &EnvelopeSpec, subjects: &Subjects) -> Vec<EnvelopePoint> 
         .collect();
     combos
         .par_iter()
-        .map(|&(j, m, f)| bisect(spec, subjects, j, m, f))
+        .map(|&(j, m, f)| bisect_with(spec, subjects, j, m, f, cancel))
         .collect()
 }

@@ -1,6 +1,13 @@
 //! `upright envelope`: for each jerk, the largest peak braking and acceleration,
 //! facing forward and backward, that keeps the passenger (or a share of a fixed
 //! population sample) balanced, by bisection to 0.01 m/s² (upright::envelope).
+//!
+//! Ctrl-C or SIGTERM stops it within a fraction of a second, inside a case as
+//! between cases (the runs in flight are cancelled, no new one starts): the output
+//! then holds the points finished before the first unfinished one, in order (whole
+//! rows, a valid CSV, as `sweep` and `population` leave theirs), no figures are
+//! drawn, and the exit status is 130 (143 for SIGTERM). A second signal stops at
+//! once and writes nothing.
 
 use crate::args::EnvelopeArgs;
 use crate::atomic::write_atomic;
@@ -11,7 +18,7 @@ use crate::numbers::num;
 use crate::plot_sweep;
 use anyhow::Context;
 use std::time::Instant;
-use upright::envelope::{check, envelope, EnvelopePoint, EnvelopeSpec, Subjects};
+use upright::envelope::{check, envelope_with, EnvelopePoint, EnvelopeSpec, Subjects};
 use upright::sweep::{grid_value, parse_range};
 
 /// The envelope as CSV. `error` holds the message of a case that could not be
@@ -120,7 +127,15 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
         }
     };
     let started = Instant::now();
-    let points = pool.install(|| envelope(&spec, &subjects));
+    let points = {
+        let _graceful = crate::signals::Graceful::enter("stopping the cases in flight");
+        let stop = Some(crate::signals::stop_flag());
+        pool.install(|| envelope_with(&spec, &subjects, stop))
+    };
+    let planned = points.len() as u64;
+    let interrupted = crate::signals::received();
+    // After a signal: the points before the first unfinished one.
+    let points: Vec<EnvelopePoint> = points.into_iter().map_while(|p| p).collect();
     let sims: u64 = points.iter().map(|p| p.simulations).sum();
     errln!(
         "envelope: {} points, {sims} simulations in {:.2} s on {} threads",
@@ -165,13 +180,26 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
         &crate::provenance::meta(
             "envelope",
             &loaded,
-            points.len() as u64,
+            planned,
             points.len() as u64,
             serde_json::json!({
                 "jerk": args.jerk, "max_peak_mps2": args.max_peak, "population": subjects,
             }),
         ),
     )?;
+    if let Some(signal) = interrupted {
+        crate::atomic::commit()?;
+        let place = args
+            .run
+            .output
+            .as_ref()
+            .map_or("stdout".to_string(), |p| p.display().to_string());
+        errln!(
+            "interrupted: {place} holds the first {} of {planned} points (whole rows, a valid CSV); no figures drawn",
+            points.len()
+        );
+        std::process::exit(128 + signal);
+    }
     if let Some(dir) = &args.run.plot {
         let subtitle = format!("largest peak that keeps {who} balanced (bisection to 0.01 m/s²)");
         let written = plot_sweep::write_envelope(dir, &loaded.name, &subtitle, &points)
