@@ -6,7 +6,11 @@
 use crate::upright_process;
 use std::process::{Command, Stdio};
 
-/// Runs `cmd` and returns its exit status and peak RSS \[KB\].
+/// Runs `cmd` and returns its exit status and peak RSS \[KB\]. Its output (a few
+/// lines) waits in the pipes.
+// The child is reaped by wait4, which std's `Child::wait` cannot replace: it
+// drops the resource usage.
+#[allow(clippy::zombie_processes)]
 fn peak_rss_kb(cmd: &mut Command) -> (i32, i64) {
     let child = cmd
         .stdout(Stdio::piped())
