@@ -125,13 +125,17 @@ pub struct Watch<'c> {
     crossings: [Option<Crossing>; 4],
     crossed: usize,
     foot_off: Option<FootOff>,
+    rule: StopRule,
+    /// Why the run should stop now, kept up to date as criteria fire.
+    stop: Option<EndReason>,
 }
 
 impl<'c> Watch<'c> {
-    /// Starts watching at `t` in state θ with the model's `o`; a criterion already
-    /// past its limit there fires at `t`.
+    /// Starts watching at `t` in state θ with the model's `o`, for a run that stops
+    /// by `rule`; a criterion already past its limit there fires at `t`.
     pub fn new(
         enabled: &'c [Criterion],
+        rule: StopRule,
         model: &Model,
         t: f64,
         theta: f64,
@@ -143,6 +147,8 @@ impl<'c> Watch<'c> {
             crossings: [None; 4],
             crossed: 0,
             foot_off: None,
+            rule,
+            stop: None,
         };
         w.restart_at(model, t, theta, o);
         w
@@ -158,21 +164,27 @@ impl<'c> Watch<'c> {
         self.foot_off
     }
 
-    /// Why the run should stop now, if it should.
+    /// Why the run should stop now, if it should: at foot-off by
+    /// [`StopRule::FootOff`], or once every enabled criterion has fired.
     #[inline]
-    pub fn stop(&self, rule: StopRule) -> Option<EndReason> {
-        if self.foot_off.is_some() && rule == StopRule::FootOff {
-            Some(EndReason::FootOff)
-        } else if !self.enabled.is_empty() && self.crossed == self.enabled.len() {
-            Some(EndReason::AllCriteria)
-        } else {
-            None
-        }
+    pub fn stop(&self) -> Option<EndReason> {
+        self.stop
     }
 
     fn fire(&mut self, c: Criterion, time_s: f64, direction: Direction) {
         self.crossings[c.index()] = Some(Crossing { time_s, direction });
         self.crossed += 1;
+    }
+
+    /// [`Watch::stop`] after a criterion fired.
+    fn update_stop(&mut self) {
+        self.stop = if self.foot_off.is_some() && self.rule == StopRule::FootOff {
+            Some(EndReason::FootOff)
+        } else if !self.enabled.is_empty() && self.crossed == self.enabled.len() {
+            Some(EndReason::AllCriteria)
+        } else {
+            None
+        };
     }
 
     /// Takes the signals at `t` from `o` (the right limit after a jump at a
@@ -190,6 +202,7 @@ impl<'c> Watch<'c> {
                         criterion: c,
                         direction,
                     });
+                    self.update_stop();
                 }
             }
         }
@@ -251,8 +264,11 @@ impl<'c> Watch<'c> {
             }
         }
         self.signals[..n].copy_from_slice(&ends[..n]);
-        if let Some(f) = &found {
-            self.foot_off = Some(f.foot_off);
+        if fired {
+            if let Some(f) = &found {
+                self.foot_off = Some(f.foot_off);
+            }
+            self.update_stop();
         }
         found
     }

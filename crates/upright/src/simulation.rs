@@ -134,18 +134,27 @@ pub fn simulate_with(
     {
         return stopped(now.t);
     }
-    let mut watch = Watch::new(&s.criteria.enabled, &model, now.t, now.theta, &now.obs);
+    let mut watch = Watch::new(
+        &s.criteria.enabled,
+        options.stop,
+        &model,
+        now.t,
+        now.theta,
+        &now.obs,
+    );
     let mut peaks = PeakTracker::new(now.t, now.theta, &now.obs);
     let (mut reason, mut fell_s) = (EndReason::Duration, f64::NAN);
     let mut steps = 0u64;
     while now.t < s.duration_s {
-        if let Some(r) = watch.stop(options.stop) {
+        if let Some(r) = watch.stop() {
             reason = r;
             break;
         }
-        let cancelled = || hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-        if steps % CANCEL_CHECK_STEPS == 0 && cancelled() {
-            return stopped(now.t);
+        if steps % CANCEL_CHECK_STEPS == 0 {
+            if let Some(c) = hooks.cancel.filter(|c| c.load(Ordering::Relaxed)) {
+                let _ = c;
+                return stopped(now.t);
+            }
         }
         steps += 1;
         let (t1, at_breakpoint) = schedule.next();
