@@ -1,21 +1,35 @@
 //! Runs a reference case N times, for profilers and instruction counts:
 //! `valgrind --tool=callgrind target/release/examples/profile_case 200` (the
-//! benchmark's balanced 5 s delayed-PD case), or with `foot-off` as the second
-//! argument the hard-braking case stopped at foot-off (the typical sweep case).
+//! benchmark's balanced 5 s delayed-PD case), or with a second argument another of
+//! the benchmark's cases: `trajectory` (the same, recording the trajectory),
+//! `foot-off` (the hard-braking case stopped at foot-off, the typical sweep case)
+//! or `calibrated` (the calibrated model's balanced 5 s case).
 use upright::{reference, simulate_in, RunOptions, StopRule, Workspace};
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let n: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(1000);
-    let foot_off = args.next().as_deref() == Some("foot-off");
-    let (s, stop) = if foot_off {
-        (reference::delayed_pd_braking(), StopRule::FootOff)
-    } else {
-        (reference::delayed_pd_balanced(), StopRule::AllCriteria)
+    let (s, record, stop) = match args.next().as_deref() {
+        Some("foot-off") => (reference::delayed_pd_braking(), false, StopRule::FootOff),
+        Some("trajectory") => (
+            reference::delayed_pd_balanced(),
+            true,
+            StopRule::AllCriteria,
+        ),
+        Some("calibrated") => (
+            reference::calibrated_balanced(),
+            false,
+            StopRule::AllCriteria,
+        ),
+        _ => (
+            reference::delayed_pd_balanced(),
+            false,
+            StopRule::AllCriteria,
+        ),
     };
     let mut ws = Workspace::default();
     let opts = RunOptions {
-        record_trajectory: false,
+        record_trajectory: record,
         stop,
     };
     let mut acc = 0.0;
