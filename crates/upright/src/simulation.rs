@@ -150,11 +150,9 @@ pub fn simulate_with(
             reason = r;
             break;
         }
-        if steps % CANCEL_CHECK_STEPS == 0 {
-            if let Some(c) = hooks.cancel.filter(|c| c.load(Ordering::Relaxed)) {
-                let _ = c;
-                return stopped(now.t);
-            }
+        let cancelled = || hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+        if steps % CANCEL_CHECK_STEPS == 0 && cancelled() {
+            return stopped(now.t);
         }
         steps += 1;
         let (t1, at_breakpoint) = schedule.next();
