@@ -14,8 +14,8 @@ pub use calibration::{
     Prediction, Role, Score, OUTCOME_MARGIN_SD,
 };
 pub use envelope::{
-    bisect, check, envelope, pulse_scenario, EnvelopePoint, EnvelopeSpec, Motion, Subjects,
-    PEAK_TOLERANCE_MPS2,
+    bisect, bisect_with, check, envelope, envelope_with, pulse_scenario, EnvelopePoint,
+    EnvelopeSpec, Motion, Subjects, PEAK_TOLERANCE_MPS2,
 };
 pub use population::{
     case_rng, wilson, Dist, Group, GroupSummary, Person, Population, Summary, QUANTILES,

@@ -4,20 +4,26 @@
 //! solutions that the engine is tested against.
 
 pub(crate) mod dynamics;
+pub(crate) mod equations;
 pub(crate) mod error;
+pub(crate) mod events;
 pub(crate) mod history;
 pub(crate) mod integrator;
 pub(crate) mod outcome;
+pub(crate) mod recorder;
 pub mod reference;
 pub(crate) mod simulation;
 pub(crate) mod trajectory;
 
 pub use dynamics::{angular_acceleration_radps2, energy_j, Body};
 pub use error::{InvalidParameter, SimulationError};
+pub use events::CROSSING_TOLERANCE_S;
 pub use outcome::{
     CriterionResult, Crossing, EndReason, Extremum, Outcome, Peaks, Range, SimulationResult,
 };
 pub use simulation::{
-    simulate, simulate_in, RunOptions, StopRule, Workspace, CROSSING_TOLERANCE_S,
+    simulate, simulate_in, simulate_with, RunHooks, RunOptions, StopRule, Workspace,
 };
-pub use trajectory::{Trajectory, STIFFNESS_MIN_THETA_RAD, TRAJECTORY_COLUMNS};
+pub use trajectory::{
+    Thinned, Trajectory, TrajectorySink, STIFFNESS_MIN_THETA_RAD, TRAJECTORY_COLUMNS,
+};
