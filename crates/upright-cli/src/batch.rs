@@ -21,7 +21,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::path::Path;
 use std::time::Instant;
-use upright::batch::{run_chunked_in, CaseError, CaseResult, CHUNK_CASES};
+use upright::batch::{run_chunked_in, CaseError, CaseResult, CHUNK_CASES, INVALID_OUTCOME};
 use upright::Workspace;
 
 /// The rayon pool for `--threads` (all cores by default).
@@ -179,46 +179,30 @@ pub(crate) fn field(s: &str) -> String {
     }
 }
 
-/// The outcome columns of every sweep-like row.
-pub(crate) const OUTCOME_COLUMNS: &str = "outcome,foot_off_s,criterion,direction,end_reason,\
-theta_min_rad,theta_max_rad,ankle_torque_min_nm,ankle_torque_max_nm,\
-torque_demand_min_nm,torque_demand_max_nm,cop_min_m,cop_max_m,xcom_min_m,xcom_max_m,error";
+/// The outcome columns of every sweep-like row (upright::batch::OUTCOME_COLUMNS).
+pub(crate) use upright::batch::OUTCOME_HEADER as OUTCOME_COLUMNS;
 
 /// The outcome columns of one case (no leading comma, no newline).
 pub(crate) fn outcome_fields(r: &Result<CaseResult, CaseError>) -> String {
     match r {
-        Err(e) => format!("invalid,,,,,,,,,,,,,,,{}", field(e)),
+        Err(e) => format!("{INVALID_OUTCOME},,,,,,,,,,,,,,,{}", field(e)),
         Ok(c) => {
             // A fall no enabled criterion caught is a loss with an empty criterion.
             let (time_s, crit, dir) = c.outcome.parts();
-            let outcome = if time_s.is_some() {
-                "lost-balance"
-            } else {
-                "balanced"
-            };
-            let (t, crit, dir) = (
+            let mut line = format!(
+                "{},{},{},{},{}",
+                c.outcome_name(),
                 time_s.map(num).unwrap_or_default(),
                 crit.unwrap_or(""),
                 dir.unwrap_or(""),
+                c.end_reason.name()
             );
-            let p = &c.peaks;
-            let end = serde_json::to_value(c.end_reason)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default();
-            format!(
-                "{outcome},{t},{crit},{dir},{end},{},{},{},{},{},{},{},{},{},{},",
-                num(p.theta_rad.min.value),
-                num(p.theta_rad.max.value),
-                num(p.ankle_torque_nm.min.value),
-                num(p.ankle_torque_nm.max.value),
-                num(p.torque_demand_nm.min.value),
-                num(p.torque_demand_nm.max.value),
-                num(p.cop_m.min.value),
-                num(p.cop_m.max.value),
-                num(p.xcom_m.min.value),
-                num(p.xcom_m.max.value),
-            )
+            for v in c.peak_values() {
+                line.push(',');
+                line.push_str(&num(v));
+            }
+            line.push(',');
+            line
         }
     }
 }

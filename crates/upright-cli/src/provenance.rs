@@ -8,7 +8,6 @@ use crate::error::{CliError, CliResult};
 use anyhow::Context;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
-use upright::files::scenario_to_table;
 use upright::files::LoadedScenario;
 
 /// The version of upright that wrote a result.
@@ -18,17 +17,7 @@ pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 pub const SCENARIO_FIELD: &str = "resolved_scenario";
 
 /// The scenario as resolved, with its name, measured foot-off and `[population]`.
-pub fn resolved_scenario(loaded: &LoadedScenario) -> toml::Table {
-    let mut t = scenario_to_table(&loaded.scenario);
-    t.insert("name".into(), loaded.name.clone().into());
-    if let Some(m) = loaded.measured_foot_off_s {
-        t.insert("measured_foot_off_s".into(), m.into());
-    }
-    if let Some(p) = loaded.table.get("population") {
-        t.insert("population".into(), p.clone());
-    }
-    t
-}
+pub use upright::files::resolved_scenario;
 
 /// Whether a scenario argument names a `--json` result rather than a TOML file.
 pub fn is_run_file(path: &Path) -> bool {

@@ -13,7 +13,7 @@ use crate::load::load_population;
 use crate::numbers::num;
 use anyhow::Context;
 use upright::batch::run_case;
-use upright::batch::{GroupSummary, Summary, QUANTILES};
+use upright::batch::{GroupSummary, Summary, PERSON_COLUMNS, QUANTILES};
 
 /// The summary as CSV.
 pub fn summary_csv(lines: &[GroupSummary]) -> String {
@@ -93,9 +93,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
     }
     let base = &loaded.scenario;
     let names = population.group_names();
-    let header = format!(
-        "case,group,facing,stature_m,mass_kg,max_plantarflexion_nm,max_dorsiflexion_nm,delay_s,gain_nm_per_rad,damping_nms_per_rad,toe_m,heel_m,{OUTCOME_COLUMNS}\n"
-    );
+    let header = format!("case,{},{OUTCOME_COLUMNS}\n", PERSON_COLUMNS.join(","));
     let mut summary = Summary::new(names.clone());
     let mut tally = Tally::default();
     let seed = args.seed;
@@ -109,25 +107,18 @@ pub fn run(args: &PopulationArgs) -> CliResult {
             let person = population.draw(seed, i);
             let s = person.scenario(base);
             let r = run_case(ws, &s);
-            let (gain, damping) = match &s.controller {
-                upright::Controller::DelayedPd(pd) => (pd.gain_nm_per_rad, pd.damping_nms_per_rad),
-                _ => (f64::NAN, f64::NAN),
-            };
-            let line = format!(
-                "{i},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            let mut line = format!(
+                "{i},{},{}",
                 field(&names[person.group]),
-                person.facing.name(),
-                num(person.stature_m),
-                num(person.mass_kg),
-                num(person.max_plantarflexion_nm),
-                num(person.max_dorsiflexion_nm),
-                num(person.delay_s),
-                num(gain),
-                num(damping),
-                num(s.ankle.toe_m),
-                num(s.ankle.heel_m),
-                outcome_fields(&r),
+                person.facing.name()
             );
+            for v in person.row_values(&s) {
+                line.push(',');
+                line.push_str(&num(v));
+            }
+            line.push(',');
+            line.push_str(&outcome_fields(&r));
+            line.push('\n');
             (line, (person.group, r))
         },
         |i, (group, r)| {

@@ -4,6 +4,7 @@
 //! and reproducible from its index.
 
 pub(crate) mod calibration;
+pub(crate) mod columns;
 pub(crate) mod envelope;
 pub(crate) mod population;
 pub(crate) mod release;
@@ -13,12 +14,16 @@ pub use calibration::{
     cross_validate, fit, predict, Case, Dataset, FreeKey, Observable, Prediction, Role,
     OUTCOME_MARGIN_SD,
 };
+pub use columns::{
+    INVALID_OUTCOME, OUTCOME_COLUMNS, OUTCOME_HEADER, PEAK_COLUMNS, PERSON_COLUMNS,
+    PERSON_NUMBER_COLUMNS,
+};
 pub use envelope::{
     bisect, check, envelope, pulse_scenario, EnvelopePoint, EnvelopeSpec, Motion, Subjects,
     PEAK_TOLERANCE_MPS2,
 };
 pub use population::{
-    case_rng, wilson, GroupSummary, Population, Summary, QUANTILES, QUANTILE_BIN_S, Z_95,
+    case_rng, wilson, GroupSummary, Person, Population, Summary, QUANTILES, QUANTILE_BIN_S, Z_95,
 };
 pub use release::{lean_release, recovers, static_lean_limit_rad};
 pub use sweep::{

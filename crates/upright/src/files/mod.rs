@@ -13,7 +13,7 @@ pub use calibration_file::{load_dataset, parse_free_key};
 pub use keys::{Key, KEYS};
 pub use peer_cases::{peer_case_scenario, read_peer_cases, PEER_COLUMNS};
 pub use profile_csv::{parse_csv_profile, CsvError, ECHO_CHARS};
-pub use scenario_dump::scenario_to_table;
+pub use scenario_dump::{resolved_scenario, scenario_to_table};
 pub use scenario_file::{
     all_keys, load_file, load_str, resolve_table, FileError, LoadedScenario, Override,
 };

@@ -14,6 +14,22 @@ use crate::model::profile::{Profile, Samples, Step, Trapezoid};
 use crate::model::scenario::{InitialState, Scenario};
 use toml::{Table, Value};
 
+/// A loaded scenario as resolved: [`scenario_to_table`] with its name, measured
+/// foot-off and `[population]` (`simulate --json`'s `resolved_scenario`, a batch's
+/// `base_scenario`, the Python package's `Result.scenario`). Loading it again gives
+/// the same scenario.
+pub fn resolved_scenario(loaded: &crate::files::LoadedScenario) -> Table {
+    let mut t = scenario_to_table(&loaded.scenario);
+    t.insert("name".into(), loaded.name.clone().into());
+    if let Some(m) = loaded.measured_foot_off_s {
+        t.insert("measured_foot_off_s".into(), m.into());
+    }
+    if let Some(p) = loaded.table.get("population") {
+        t.insert("population".into(), p.clone());
+    }
+    t
+}
+
 /// The scenario as a table of scenario-file keys (docs/scenario-format.md).
 pub fn scenario_to_table(s: &Scenario) -> Table {
     let Scenario {

@@ -14,7 +14,9 @@ pub(crate) mod trajectory;
 
 pub use dynamics::{energy_j, Body};
 pub use error::{InvalidParameter, SimulationError};
-pub use outcome::{CriterionResult, Crossing, EndReason, Outcome, Peaks, SimulationResult};
+pub use outcome::{
+    CriterionResult, Crossing, EndReason, Outcome, Peaks, SimulationResult, END_REASONS,
+};
 pub use simulation::{
     simulate, simulate_in, RunOptions, StopRule, Workspace, CROSSING_TOLERANCE_S,
 };

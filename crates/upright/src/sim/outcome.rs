@@ -154,6 +154,29 @@ pub enum EndReason {
     Unloaded,
 }
 
+impl EndReason {
+    /// The name output uses (as serialised): `duration`, `all-criteria`, `foot-off`,
+    /// `fell`, `unloaded`.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::Duration => "duration",
+            EndReason::AllCriteria => "all-criteria",
+            EndReason::FootOff => "foot-off",
+            EndReason::Fell => "fell",
+            EndReason::Unloaded => "unloaded",
+        }
+    }
+}
+
+/// Every end reason, in declaration order.
+pub const END_REASONS: [EndReason; 5] = [
+    EndReason::Duration,
+    EndReason::AllCriteria,
+    EndReason::FootOff,
+    EndReason::Fell,
+    EndReason::Unloaded,
+];
+
 /// Everything a simulation returns.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SimulationResult {
