@@ -22,8 +22,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use toml::{Table, Value};
 use upright::batch::{
-    check as check_envelope, envelope, grid_value, parse_range, run_case, run_chunked_in, Axis,
-    CaseError, CaseResult, EnvelopeSpec, FreeKey, Population, Prediction, Role, Subjects,
+    bisect, check as check_envelope, envelope, grid_value, parse_range, run_case, run_chunked_in, Axis,
+    CaseError, CaseResult, EnvelopeSpec, FreeKey, Motion, Population, Prediction, Role, Subjects,
     Summary, Sweep, OUTCOME_COLUMNS, PEAK_COLUMNS, PERSON_COLUMNS, PERSON_NUMBER_COLUMNS,
     QUANTILES,
 };
@@ -928,7 +928,7 @@ fn jerks(py: Python<'_>, jerk: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
 /// The safe envelope as `upright envelope` computes it: per jerk, braking and
 /// acceleration, facing forward and backward. `share`: of a population sample of
 /// `n` passengers of `seed` (None: the base's passenger). Interruptible between
-/// jerks.
+/// jerks (one passenger) or points (a sample).
 #[pyfunction]
 #[pyo3(signature = (base, jerk, max_peak=6.0, share=None, n=500, seed=1, groups=Vec::new(), threads=None))]
 #[allow(clippy::too_many_arguments)]
@@ -954,14 +954,29 @@ fn envelope_points<'py>(
     };
     let pool = pool(threads)?;
     let mut points = Vec::with_capacity(spec.jerks.len() * 4);
+    // Ctrl-C is checked between jerks for one passenger (a jerk's four curves run in
+    // parallel), and between points for a sample (each point's passengers run in
+    // parallel). The points are independent: the same as `envelope` of all jerks.
     py.detach(|| -> PyResult<()> {
         for &j in &spec.jerks {
             let one = EnvelopeSpec {
                 jerks: vec![j],
                 ..spec.clone()
             };
-            points.extend(pool.install(|| envelope(&one, &subjects)));
-            Python::attach(|py| py.check_signals())?;
+            match subjects {
+                Subjects::One => {
+                    points.extend(pool.install(|| envelope(&one, &subjects)));
+                    Python::attach(|py| py.check_signals())?;
+                }
+                Subjects::Sample { .. } => {
+                    for motion in [Motion::Braking, Motion::Acceleration] {
+                        for facing in [Facing::Forward, Facing::Backward] {
+                            points.push(pool.install(|| bisect(&one, &subjects, j, motion, facing)));
+                            Python::attach(|py| py.check_signals())?;
+                        }
+                    }
+                }
+            }
         }
         Ok(())
     })?;

@@ -114,15 +114,19 @@ def _run(
     client: Any,
     compute: bool,
 ) -> Any:
+    import dask
     import dask.dataframe as dd
 
     divisions = tuple(a for a, _ in ranges) + (ranges[-1][1] - 1,)
-    df = dd.from_delayed(parts, meta=meta, divisions=divisions, verify_meta=False)
-    if not compute:
-        return df
-    if client is not None:
-        return client.compute(df, sync=True)
-    return df.compute()
+    # Dask would turn the text columns into Arrow strings (NA for missing); the
+    # frames keep the dtypes the single-process run has.
+    with dask.config.set({"dataframe.convert-string": False}):
+        df = dd.from_delayed(parts, meta=meta, divisions=divisions, verify_meta=False)
+        if not compute:
+            return df
+        if client is not None:
+            return client.compute(df, sync=True)
+        return df.compute()
 
 
 def population(
