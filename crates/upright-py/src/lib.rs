@@ -22,9 +22,9 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use toml::{Table, Value};
 use upright::batch::{
-    bisect, check as check_envelope, envelope, grid_value, parse_range, run_case, run_chunked_in, Axis,
-    CaseError, CaseResult, EnvelopeSpec, FreeKey, Motion, Population, Prediction, Role, Subjects,
-    Summary, Sweep, OUTCOME_COLUMNS, PEAK_COLUMNS, PERSON_COLUMNS, PERSON_NUMBER_COLUMNS,
+    bisect, check as check_envelope, envelope, grid_value, parse_range, run_case, run_chunked_in,
+    Axis, CaseError, CaseResult, EnvelopeSpec, FreeKey, Motion, Population, Prediction, Role,
+    Subjects, Summary, Sweep, OUTCOME_COLUMNS, PEAK_COLUMNS, PERSON_COLUMNS, PERSON_NUMBER_COLUMNS,
     QUANTILES,
 };
 use upright::files::keys::KEYS;
@@ -32,9 +32,9 @@ use upright::files::{
     load_dataset, load_file, load_str, parse_free_key, resolved_scenario, FileError,
     LoadedScenario, Override,
 };
-use upright::model::{PASSENGER_PRESETS, PROFILE_PRESETS, SCENARIO_PRESETS};
-use upright::sim::{TRAJECTORY_COLUMNS, END_REASONS};
 use upright::model::ALL_CRITERIA;
+use upright::model::{PASSENGER_PRESETS, PROFILE_PRESETS, SCENARIO_PRESETS};
+use upright::sim::{END_REASONS, TRAJECTORY_COLUMNS};
 use upright::{Facing, RunOptions, SimulationError, StopRule, Workspace};
 
 pyo3::create_exception!(
@@ -72,23 +72,27 @@ fn lookup<'a>(table: &'a Table, key: &str) -> Option<&'a Value> {
     t.get(last)
 }
 
-fn set_attrs(
-    py: Python<'_>,
-    err: &PyErr,
-    key: Option<&str>,
-    value: Option<Bound<'_, PyAny>>,
-    fix: Option<&str>,
-    file: Option<&str>,
+/// What a `ScenarioError` carries besides its text.
+struct Attrs<'a, 'py> {
+    key: Option<&'a str>,
+    value: Option<Bound<'py, PyAny>>,
+    fix: Option<&'a str>,
+    file: Option<&'a str>,
     line: Option<usize>,
-    message: &str,
-) {
+    message: &'a str,
+}
+
+/// A `ScenarioError` with the text `text` and these attributes.
+fn scenario_error(py: Python<'_>, text: String, a: Attrs<'_, '_>) -> PyErr {
+    let err = ScenarioError::new_err(text);
     let v = err.value(py);
-    let _ = v.setattr("key", key);
-    let _ = v.setattr("value", value);
-    let _ = v.setattr("fix", fix);
-    let _ = v.setattr("file", file);
-    let _ = v.setattr("line", line);
-    let _ = v.setattr("message", message);
+    let _ = v.setattr("key", a.key);
+    let _ = v.setattr("value", a.value);
+    let _ = v.setattr("fix", a.fix);
+    let _ = v.setattr("file", a.file);
+    let _ = v.setattr("line", a.line);
+    let _ = v.setattr("message", a.message);
+    err
 }
 
 /// A [`FileError`] as `ScenarioError`; `.value` is looked up in `given` (the table
@@ -99,23 +103,23 @@ fn file_error(py: Python<'_>, e: &FileError, given: Option<&Table>) -> PyErr {
     e.message = e
         .message
         .replace("(set by a command-line override)", "(set by an override)");
-    let err = ScenarioError::new_err(e.to_string());
     let value = e
         .key
         .as_deref()
         .and_then(|k| given.and_then(|t| lookup(t, k)))
         .and_then(|v| toml_to_py(py, v).ok());
-    set_attrs(
+    scenario_error(
         py,
-        &err,
-        e.key.as_deref(),
-        value,
-        Some(&e.fix),
-        e.file.as_deref(),
-        e.line,
-        &e.message,
-    );
-    err
+        e.to_string(),
+        Attrs {
+            key: e.key.as_deref(),
+            value,
+            fix: Some(&e.fix),
+            file: e.file.as_deref(),
+            line: e.line,
+            message: &e.message,
+        },
+    )
 }
 
 /// A message of the form "… Fix: …" (or "…\n  fix: …") as `ScenarioError`.
@@ -125,27 +129,36 @@ fn message_error(py: Python<'_>, message: &str, key: Option<&str>) -> PyErr {
         .or_else(|| message.split_once(". Fix: "))
         .or_else(|| message.split_once(" Fix: "))
         .map_or((message, None), |(w, f)| (w, Some(f)));
-    let err = ScenarioError::new_err(message.to_string());
-    set_attrs(py, &err, key, None, fix, None, None, what);
-    err
+    scenario_error(
+        py,
+        message.to_string(),
+        Attrs {
+            key,
+            value: None,
+            fix,
+            file: None,
+            line: None,
+            message: what,
+        },
+    )
 }
 
 fn simulation_error(py: Python<'_>, e: &SimulationError) -> PyErr {
     match e {
         SimulationError::Invalid(p) => {
-            let err = ScenarioError::new_err(e.to_string());
             let value = PyString::new(py, &p.value).into_any();
-            set_attrs(
+            scenario_error(
                 py,
-                &err,
-                Some(&p.field),
-                Some(value),
-                Some(&p.fix),
-                None,
-                None,
-                &p.problem,
-            );
-            err
+                e.to_string(),
+                Attrs {
+                    key: Some(&p.field),
+                    value: Some(value),
+                    fix: Some(&p.fix),
+                    file: None,
+                    line: None,
+                    message: &p.problem,
+                },
+            )
         }
         other => message_error(py, &other.to_string(), None),
     }
@@ -206,10 +219,18 @@ fn py_to_toml(v: &Bound<'_, PyAny>) -> PyResult<Value> {
         return Ok(Value::Table(t));
     }
     if let Ok(items) = v.cast::<PyList>() {
-        return items.iter().map(|x| py_to_toml(&x)).collect::<PyResult<_>>().map(Value::Array);
+        return items
+            .iter()
+            .map(|x| py_to_toml(&x))
+            .collect::<PyResult<_>>()
+            .map(Value::Array);
     }
     if let Ok(items) = v.cast::<PyTuple>() {
-        return items.iter().map(|x| py_to_toml(&x)).collect::<PyResult<_>>().map(Value::Array);
+        return items
+            .iter()
+            .map(|x| py_to_toml(&x))
+            .collect::<PyResult<_>>()
+            .map(Value::Array);
     }
     // NumPy arrays and scalars, pandas objects: through their Python values.
     if v.hasattr("tolist")? {
@@ -876,7 +897,8 @@ fn population_summary<'py>(
         "group",
         lines.iter().map(|l| l.group.clone()).collect::<Vec<_>>(),
     )?;
-    let ints = |f: fn(&upright::batch::GroupSummary) -> u64| lines.iter().map(f).collect::<Vec<_>>();
+    let ints =
+        |f: fn(&upright::batch::GroupSummary) -> u64| lines.iter().map(f).collect::<Vec<_>>();
     d.set_item("n", PyArray1::from_vec(py, ints(|l| l.n)))?;
     d.set_item("lost", PyArray1::from_vec(py, ints(|l| l.lost)))?;
     d.set_item("invalid", PyArray1::from_vec(py, ints(|l| l.invalid)))?;
@@ -906,7 +928,9 @@ fn jerks(py: Python<'_>, jerk: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
                 None,
             )
         })?;
-        return Ok((0..count).map(|i| grid_value(start, end, count, i)).collect());
+        return Ok((0..count)
+            .map(|i| grid_value(start, end, count, i))
+            .collect());
     }
     match py_to_toml(jerk)? {
         Value::Array(v) => v
@@ -914,7 +938,9 @@ fn jerks(py: Python<'_>, jerk: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
             .map(|x| match x {
                 Value::Float(f) => Ok(*f),
                 Value::Integer(i) => Ok(*i as f64),
-                other => Err(PyTypeError::new_err(format!("jerk {other} is not a number"))),
+                other => Err(PyTypeError::new_err(format!(
+                    "jerk {other} is not a number"
+                ))),
             })
             .collect(),
         Value::Float(f) => Ok(vec![f]),
@@ -944,7 +970,8 @@ fn envelope_points<'py>(
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let spec = EnvelopeSpec::of(&base.loaded, jerks(py, jerk)?, max_peak);
-    check_envelope(&spec).map_err(|m| message_error(py, &m.replace("--max-peak", "max_peak="), None))?;
+    check_envelope(&spec)
+        .map_err(|m| message_error(py, &m.replace("--max-peak", "max_peak="), None))?;
     let subjects = match share {
         None => Subjects::One,
         Some(share) => {
@@ -971,7 +998,8 @@ fn envelope_points<'py>(
                 Subjects::Sample { .. } => {
                     for motion in [Motion::Braking, Motion::Acceleration] {
                         for facing in [Facing::Forward, Facing::Backward] {
-                            points.push(pool.install(|| bisect(&one, &subjects, j, motion, facing)));
+                            points
+                                .push(pool.install(|| bisect(&one, &subjects, j, motion, facing)));
                             Python::attach(|py| py.check_signals())?;
                         }
                     }
@@ -1028,7 +1056,10 @@ fn envelope_points<'py>(
 fn predictions<'py>(py: Python<'py>, p: &[Prediction]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("case", p.iter().map(|p| p.name.clone()).collect::<Vec<_>>())?;
-    d.set_item("observable", p.iter().map(|p| p.observable).collect::<Vec<_>>())?;
+    d.set_item(
+        "observable",
+        p.iter().map(|p| p.observable).collect::<Vec<_>>(),
+    )?;
     let f = |g: fn(&Prediction) -> f64| PyArray1::from_vec(py, p.iter().map(g).collect::<Vec<_>>());
     d.set_item("observed", f(|p| p.observed))?;
     d.set_item("sd", f(|p| p.sd))?;
@@ -1067,8 +1098,7 @@ fn calibrate<'py>(
         Some(f) => f
             .iter()
             .map(|f| {
-                parse_free_key(f)
-                    .map_err(|e| message_error(py, &format!("fit {f:?}: {e}"), None))
+                parse_free_key(f).map_err(|e| message_error(py, &format!("fit {f:?}: {e}"), None))
             })
             .collect::<PyResult<_>>()?,
     };

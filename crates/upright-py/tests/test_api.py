@@ -97,7 +97,8 @@ def test_scenario_error_names_key_value_and_fix(tmp_path):
 def test_invalid_cases_are_rows_not_errors():
     df = upright.sweep(vary={"controller.delay_s": [0.1, 0.06], "time_step_s": [0.07]})
     assert list(df["outcome"]) == ["lost-balance", "invalid"]
-    assert pd.isna(df["error"][0]) and "time_step_s" in df["error"][1]
+    assert df["error"][0] is None and "time_step_s" in df["error"][1]
+    assert df["error"].dtype == object
 
 
 def test_sweep_columns_and_dtypes():

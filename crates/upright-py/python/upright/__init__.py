@@ -241,22 +241,28 @@ def _categorical(codes: np.ndarray, name: str) -> pd.Categorical:
     return pd.Categorical.from_codes(codes, categories=_SCHEMA[name])
 
 
-def _outcome_columns(raw: Dict[str, Any], rows: int) -> Dict[str, Any]:
+def _text_column(rows: int, at: Any, messages: List[str], index: pd.Index) -> pd.Series:
+    # Always dtype object, None where empty: pandas would infer a string dtype only
+    # when some row has a message, and Dask its own, so frames could differ.
+    text = np.full(rows, None, dtype=object)
+    text[at] = messages
+    return pd.Series(text, index=index, dtype=object, copy=False)
+
+
+def _outcome_columns(raw: Dict[str, Any], index: pd.RangeIndex) -> Dict[str, Any]:
     cols: Dict[str, Any] = {}
     for name in _SCHEMA["outcome_columns"]:
         if name in ("outcome", "criterion", "direction", "end_reason"):
             cols[name] = _categorical(raw[name], name)
         elif name == "error":
-            error = np.full(rows, None, dtype=object)
-            error[raw["error_rows"]] = raw["error_messages"]
-            cols[name] = error
+            cols[name] = _text_column(len(index), raw["error_rows"], raw["error_messages"], index)
         else:
             cols[name] = raw[name]
     return cols
 
 
-def _frame(columns: Dict[str, Any], start: int, stop: int) -> pd.DataFrame:
-    return pd.DataFrame(columns, index=pd.RangeIndex(start, stop), copy=False)
+def _frame(columns: Dict[str, Any], index: pd.RangeIndex) -> pd.DataFrame:
+    return pd.DataFrame(columns, index=index, copy=False)
 
 
 def _axis_column(values: List[Any], idx: np.ndarray) -> Any:
@@ -295,8 +301,9 @@ def _sweep_frame(
         axis_cols.append((key, _axis_column(values, idx)))
         stride *= len(values)
     cols.update(reversed(axis_cols))
-    cols.update(_outcome_columns(raw, stop - start))
-    return _frame(cols, start, stop)
+    index = pd.RangeIndex(start, stop)
+    cols.update(_outcome_columns(raw, index))
+    return _frame(cols, index)
 
 
 def sweep(
@@ -346,8 +353,9 @@ def _population_frame(
     }
     for name in _SCHEMA["person_columns"][2:]:
         cols[name] = raw[name]
-    cols.update(_outcome_columns(raw, stop - start))
-    return _frame(cols, start, stop)
+    index = pd.RangeIndex(start, stop)
+    cols.update(_outcome_columns(raw, index))
+    return _frame(cols, index)
 
 
 def population(
@@ -446,7 +454,12 @@ def envelope(
             "unsafe_peak_mps2": raw["unsafe_peak_mps2"],
             "share_balanced": raw["share_balanced"],
             "simulations": raw["simulations"],
-            "error": np.array(raw["error"], dtype=object),
+            "error": _text_column(
+                len(raw["error"]),
+                [i for i, e in enumerate(raw["error"]) if e is not None],
+                [e for e in raw["error"] if e is not None],
+                pd.RangeIndex(len(raw["error"])),
+            ),
         }
     )
     df.attrs.update(command="envelope", upright_version=__version__)
