@@ -13,7 +13,7 @@ trap 'rm -rf "$tmp"' EXIT
 # The package's own workspace shares the repository's target directory, so the
 # dependencies built by `cargo build --release` are reused.
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$repo/target}"
-step() { echo "== upright-py: $*"; }
+step() { echo "== upright-py: $* (at ${SECONDS} s)"; }
 
 step "cargo fmt --check"
 cargo fmt --manifest-path "$here/Cargo.toml" -- --check
@@ -23,7 +23,9 @@ py="$tmp/venv/bin/python"
 export PYO3_PYTHON="$py"
 "$py" -m pip install --quiet --disable-pip-version-check -r "$here/requirements-ci.txt"
 step "cargo clippy -D warnings"
-cargo clippy --release --manifest-path "$here/Cargo.toml" --all-targets -- -D warnings
+# Not --release: it reuses the check build of the shared dependencies that .ci/run's
+# `cargo clippy` made.
+cargo clippy --manifest-path "$here/Cargo.toml" --all-targets -- -D warnings
 
 step "build the wheel (abi3) and install it"
 "$tmp/venv/bin/maturin" build --release --quiet --manifest-path "$here/Cargo.toml" \
@@ -40,3 +42,4 @@ step "pytest"
 
 step "examples/quickstart.ipynb"
 (cd "$tmp" && MPLBACKEND=Agg "$py" "$here/run_notebook.py" "$repo/examples/quickstart.ipynb")
+echo "== upright-py: done in ${SECONDS} s"
