@@ -4,6 +4,7 @@
 //! and reproducible from its index.
 
 pub(crate) mod calibration;
+pub(crate) mod columns;
 pub(crate) mod envelope;
 pub(crate) mod population;
 pub(crate) mod release;
@@ -12,6 +13,10 @@ pub(crate) mod sweep;
 pub use calibration::{
     cross_validate, fit, predict, CalibrationError, Case, Dataset, Fit, FreeKey, Observable,
     Prediction, Role, Score, OUTCOME_MARGIN_SD,
+};
+pub use columns::{
+    INVALID_OUTCOME, OUTCOME_COLUMNS, OUTCOME_HEADER, PEAK_COLUMNS, PERSON_COLUMNS,
+    PERSON_NUMBER_COLUMNS,
 };
 pub use envelope::{
     bisect, bisect_with, check, envelope, envelope_with, pulse_scenario, EnvelopePoint,

@@ -16,7 +16,7 @@ pub use profile_csv::{
     parse_csv_profile, read_csv_profile, CsvError, CsvProfile, ECHO_CHARS, GAP_WARNING_FACTOR,
     LOOKS_LIKE_G_MPS2,
 };
-pub use scenario_dump::scenario_to_table;
+pub use scenario_dump::{resolved_scenario, scenario_to_table};
 pub use scenario_file::{
     all_keys, load_file, load_str, resolve_table, FileError, LoadedScenario, Override,
     DEFAULT_PASSENGER_PRESET, DEFAULT_PROFILE_PRESET,

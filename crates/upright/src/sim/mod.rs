@@ -20,6 +20,7 @@ pub use error::{InvalidParameter, SimulationError};
 pub use events::CROSSING_TOLERANCE_S;
 pub use outcome::{
     CriterionResult, Crossing, EndReason, Extremum, Outcome, Peaks, Range, SimulationResult,
+    END_REASONS,
 };
 pub use simulation::{
     simulate, simulate_in, simulate_with, RunHooks, RunOptions, StopRule, Workspace,
