@@ -44,6 +44,7 @@ pub enum Command {
     Population(PopulationArgs),
     /// The safe operating envelope: for each jerk, the largest peak braking and
     /// acceleration (facing forward and backward) that keeps balance.
+    /// The scenario's profile must be a trapezoid or a preset pulse.
     ///
     /// Example: upright envelope crates/upright/presets/default.toml --jerk 1:12:12 --population 0.95 --group female-60+ --plot figs
     Envelope(EnvelopeArgs),
@@ -58,6 +59,27 @@ pub enum Command {
     ///
     /// Example: upright calibrate data/calibration/default.toml --output calibrated.toml
     Calibrate(CalibrateArgs),
+}
+
+/// Overrides of scenario keys, shared by every command that loads a scenario.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct SetArgs {
+    /// Override a scenario key (`upright keys` lists them); repeatable. Read as TOML
+    /// (`2.5`, `"x"`, `["cop"]`, `true`), a bare word otherwise. Example: --set passenger.facing=backward --set profile.peak_mps2=-2.0
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// The scenario a command starts from: an optional file and overrides of its keys.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ScenarioArgs {
+    /// Scenario file (TOML). Without one, the command's built-in scenario: the
+    /// default scenario (crates/upright/presets/default.toml), or for `release` the
+    /// `lean-release` preset.
+    #[arg(id = "scenario", value_name = "SCENARIO")]
+    pub file: Option<PathBuf>,
+    #[command(flatten)]
+    pub overrides: SetArgs,
 }
 
 /// Arguments of `upright keys`.
@@ -75,15 +97,13 @@ pub struct KeysArgs {
 /// Arguments of `upright release`.
 #[derive(Debug, clap::Args)]
 pub struct ReleaseArgs {
-    /// Scenario file (TOML) with a held start; the built-in `lean-release` preset
-    /// when absent.
-    pub scenario: Option<PathBuf>,
+    /// A file with a held start (`initial.ankle_torque_nm`); a file without one has
+    /// its `[model]` run in the `lean-release` preset.
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Print the result as one JSON object.
     #[arg(long)]
     pub json: bool,
-    /// Override a scenario key; repeatable. Example: --set model.delay_s=0.12
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
 }
 
 /// Arguments of `upright calibrate`.
@@ -120,16 +140,13 @@ pub struct RunArgs {
     /// Worker threads; default: all cores. Results do not depend on it. Example: --threads 2
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
-    /// Override a scenario key of the base scenario; repeatable. Example: --set passenger.facing=backward
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
 }
 
 /// Arguments of `upright sweep`.
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
-    /// Base scenario file (TOML); the built-in default when absent.
-    pub scenario: Option<PathBuf>,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// A varied key: KEY=START:END:COUNT (COUNT values, both ends included) or
     /// KEY=v1,v2,v3; repeatable, the grid is every combination. Keys are the dotted
     /// scenario keys of --set. Example: --vary profile.peak_mps2=-1:-3:21
@@ -152,9 +169,8 @@ pub struct SweepArgs {
 /// Arguments of `upright population`.
 #[derive(Debug, clap::Args)]
 pub struct PopulationArgs {
-    /// Base scenario file (TOML), with an optional `[population]` table; the built-in
-    /// default scenario and population when absent.
-    pub scenario: Option<PathBuf>,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Number of passengers. Example: --n 100000
     #[arg(long, default_value_t = 10_000)]
     pub n: u64,
@@ -177,8 +193,8 @@ pub struct PopulationArgs {
 /// Arguments of `upright envelope`.
 #[derive(Debug, clap::Args)]
 pub struct EnvelopeArgs {
-    /// Base scenario file (TOML); its profile must be a trapezoid (or a preset).
-    pub scenario: Option<PathBuf>,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Jerks to evaluate, START:END:COUNT in m/s³. Example: --jerk 1:12:12
     #[arg(long, value_name = "START:END:COUNT")]
     pub jerk: String,
@@ -208,9 +224,8 @@ pub struct EnvelopeArgs {
 /// Arguments of `upright simulate`.
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
-    /// Scenario file (TOML). Without one, the built-in default scenario
-    /// (crates/upright/presets/default.toml) is run.
-    pub scenario: Option<PathBuf>,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Print the summary as one JSON object on stdout, and nothing else there.
     #[arg(long)]
     pub json: bool,
@@ -220,9 +235,6 @@ pub struct SimulateArgs {
     /// Write the figures (SVG and PNG) into this directory. Example: --plot figs
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
-    /// Override a scenario key; repeatable. Example: --set passenger.facing=backward --set profile.peak_mps2=-2.0
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
     /// Take the acceleration from a CSV file (columns time_s and accel_mps2, or
     /// accel_g / accel_kmh_per_s). Example: --profile-csv logs/bus.csv
     #[arg(long, value_name = "FILE")]
@@ -251,7 +263,7 @@ pub struct ReproduceArgs {
 pub struct CheckArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
-    /// Override a scenario key; repeatable (checked as `simulate` would apply it).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    /// Checked as `simulate` would apply them.
+    #[command(flatten)]
+    pub overrides: SetArgs,
 }

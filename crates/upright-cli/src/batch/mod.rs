@@ -13,7 +13,7 @@
 pub mod limits;
 pub mod signals;
 
-use crate::args::RunArgs;
+use crate::args::{RunArgs, ScenarioArgs};
 use crate::error::{CliError, CliResult};
 use crate::load::{load, parse_overrides};
 use crate::output::atomic::write_atomic_with;
@@ -250,11 +250,12 @@ pub(crate) fn check_outputs(run: &RunArgs) -> CliResult {
 
 /// Loads the base scenario of a sweep-like command.
 pub(crate) fn load_base(
-    scenario: Option<&Path>,
+    scenario: &ScenarioArgs,
     run: &RunArgs,
 ) -> CliResult<upright::files::LoadedScenario> {
-    parse_overrides(&run.set)?;
-    let loaded = load(scenario, &run.set, None)?;
+    let set = &scenario.overrides.set;
+    parse_overrides(set)?;
+    let loaded = load(scenario.file.as_deref(), set, None)?;
     for w in &loaded.warnings {
         errln!("warning: {w}");
     }

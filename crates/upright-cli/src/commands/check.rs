@@ -6,7 +6,7 @@ use crate::output::summary::describe_model;
 
 /// Runs the command.
 pub fn run(args: &CheckArgs) -> CliResult {
-    let loaded = crate::load::load(Some(&args.scenario), &args.set, None)?;
+    let loaded = crate::load::load(Some(&args.scenario), &args.overrides.set, None)?;
     for w in &loaded.warnings {
         errln!("warning: {w}");
     }

@@ -77,7 +77,7 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
     let mut jerks = crate::batch::limits::vec_for(count, &format!("--jerk {}", args.jerk))?;
     jerks.extend((0..count).map(|i| grid_value(start, end, count, i)));
     let pool = pool(args.run.threads)?;
-    let loaded = load_base(args.scenario.as_deref(), &args.run)?;
+    let loaded = load_base(&args.scenario, &args.run)?;
     let spec = EnvelopeSpec::of(&loaded, jerks, args.max_peak);
     check(&spec).map_err(CliError::Input)?;
     let (subjects, who) = match args.population {

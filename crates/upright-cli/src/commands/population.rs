@@ -97,7 +97,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
         "give a smaller --n",
     )?;
     let pool = pool(args.run.threads)?;
-    let loaded = load_base(args.scenario.as_deref(), &args.run)?;
+    let loaded = load_base(&args.scenario, &args.run)?;
     let population = load_population(&loaded, &args.group)?;
     if let Some(path) = &args.summary {
         crate::output::atomic::check_file("--summary", path)?;

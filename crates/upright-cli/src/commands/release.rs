@@ -11,10 +11,10 @@ pub fn run(args: &ReleaseArgs) -> CliResult {
     let lean_release_with = |overrides: &[upright::files::Override]| {
         load_str("preset = \"lean-release\"\n", None, overrides)
     };
-    let mut overrides = crate::load::parse_overrides(&args.set)?;
-    let loaded = match &args.scenario {
+    let mut overrides = crate::load::parse_overrides(&args.scenario.overrides.set)?;
+    let loaded = match &args.scenario.file {
         Some(path) => {
-            let file = crate::load::load(Some(path), &args.set, None)?;
+            let file = crate::load::load(Some(path), &args.scenario.overrides.set, None)?;
             if file.scenario.initial.ankle_torque_nm.is_some() {
                 file
             } else {

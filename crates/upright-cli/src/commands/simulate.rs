@@ -69,8 +69,8 @@ impl<W: Write> TrajectorySink for Tee<'_, W> {
 /// Runs the command.
 pub fn run(args: &SimulateArgs) -> CliResult {
     let loaded = load(
-        args.scenario.as_deref(),
-        &args.set,
+        args.scenario.file.as_deref(),
+        &args.scenario.overrides.set,
         args.profile_csv.as_deref(),
     )?;
     for w in &loaded.warnings {

@@ -66,8 +66,8 @@ pub fn run(args: &SweepArgs) -> CliResult {
         .product::<u128>();
     check_case_count(planned, args.yes)?;
     let axes = parse_axes(&args.vary)?;
-    let loaded = load_base(args.scenario.as_deref(), &args.run)?;
-    let sweep = Sweep::new(&loaded, args.scenario.as_deref(), axes)?;
+    let loaded = load_base(&args.scenario, &args.run)?;
+    let sweep = Sweep::new(&loaded, args.scenario.file.as_deref(), axes)?;
     let n = sweep.len();
     check_case_count(n as u128, args.yes)?;
     let mut header = String::from("case");
