@@ -45,18 +45,22 @@ fn names(dir: &Path) -> Vec<String> {
         .collect()
 }
 
-/// The first signal stops after the case in flight: the file holds the header and
-/// whole rows numbered from 0, fewer than all, and the status is 128 + signal.
+/// The first signal stops the case in flight inside its run, within a second: the
+/// file holds the header and whole rows numbered from 0, fewer than all (the cut
+/// case has no row), and the status is 128 + signal.
 fn stops_between_cases(name: &str, status: i32) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o.csv");
     let child = slow_sweep(&out);
     std::thread::sleep(Duration::from_millis(500));
+    let sent = Instant::now();
     signal(&child, name);
-    let res = child.wait_with_output().unwrap();
+    let (res, waited) = finish(child, sent);
     let err = String::from_utf8_lossy(&res.stderr);
     assert_eq!(res.status.code(), Some(status), "{err}");
     assert!(err.contains("interrupted"), "{err}");
+    // The case in flight (about 2 s of computing) is stopped inside its run.
+    assert!(waited < 1.0, "took {waited} s after the signal");
     let csv = fs::read_to_string(&out).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert!(
@@ -89,8 +93,10 @@ fn sigterm_stops_between_cases_with_exit_143() {
     stops_between_cases("-TERM", 143);
 }
 
-/// A second Ctrl-C does not wait for the case in flight: the run ends at once,
-/// writes nothing and leaves no temporary file.
+/// A second Ctrl-C never waits: the run ends within half a second of it with 130
+/// and leaves no temporary file. Since the first Ctrl-C stops the case in flight
+/// inside its run, the graceful stop may finish first (a valid truncated output
+/// and its sidecar); otherwise nothing is written.
 #[test]
 fn a_second_ctrl_c_stops_at_once() {
     let dir = tempfile::tempdir().unwrap();
@@ -105,7 +111,12 @@ fn a_second_ctrl_c_stops_at_once() {
     let waited = second.elapsed().as_secs_f64();
     assert_eq!(res.status.code(), Some(130));
     assert!(waited < 0.5, "took {waited} s after the second Ctrl-C");
-    assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
+    let mut left = names(dir.path());
+    left.sort();
+    assert!(
+        left.is_empty() || left == ["o.csv", "o.meta.json"],
+        "{left:?}"
+    );
 }
 
 /// Waits for `child` and returns its output and the time it took after `since`.
@@ -265,6 +276,51 @@ fn two_ctrl_c_stop_a_long_envelope_at_once() {
     assert!(
         names(dir.path()).iter().all(|n| !n.contains("upright-tmp")),
         "{:?}",
+        names(dir.path())
+    );
+}
+
+/// A population of long cases stops inside the case in flight too, with a valid
+/// prefix of its rows and no temporary file.
+#[test]
+fn ctrl_c_stops_a_population_inside_a_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.csv");
+    let child = upright_process()
+        .args([
+            "population",
+            "--threads",
+            "1",
+            "--n",
+            "4",
+            "--set",
+            "duration_s=50000",
+            "--set",
+            "profile.peak_mps2=-0.1",
+            "--output",
+        ])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("runs");
+    std::thread::sleep(Duration::from_millis(500));
+    let sent = Instant::now();
+    signal(&child, "-INT");
+    let (res, waited) = finish(child, sent);
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert_eq!(res.status.code(), Some(130), "{err}");
+    assert!(waited < 1.0, "took {waited} s after the signal");
+    let csv = fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[0].starts_with("case,group,"), "{csv}");
+    assert!(lines.len() < 5, "{csv}");
+    for (i, l) in lines[1..].iter().enumerate() {
+        assert!(l.starts_with(&format!("{i},")), "{csv}");
+    }
+    assert!(
+        names(dir.path()).iter().all(|n| !n.contains("upright-tmp")),
+        "no temporary file: {:?}",
         names(dir.path())
     );
 }

@@ -65,19 +65,21 @@ pub(crate) struct Streamed {
 /// case (in case order) to `output` or stdout. `eval` returns the line (with its
 /// newline) and a value handed to `on_row`, in order, for summaries and figures.
 ///
-/// Ctrl-C and SIGTERM are checked before every case (crate::batch::signals): the cases in
-/// flight finish, no new one starts, and the output holds every row before the
-/// first case that did not run.
+/// `eval` returns `None` for a case the stop flag cut short inside its run
+/// ([`signals::stop_flag`], passed to the library's `run_case_with`). Ctrl-C and
+/// SIGTERM are also checked before every case (crate::batch::signals): the cases in
+/// flight stop within a few hundred µs, no new one starts, and the output holds
+/// every row before the first case that did not finish.
 pub(crate) fn stream_rows<T: Send>(
     pool: &rayon::ThreadPool,
     n: u64,
     output: Option<&Path>,
     header: &str,
     what: &str,
-    eval: impl Fn(&mut Workspace, u64) -> (String, T) + Sync + Send,
+    eval: impl Fn(&mut Workspace, u64) -> Option<(String, T)> + Sync + Send,
     mut on_row: impl FnMut(u64, T),
 ) -> CliResult<Streamed> {
-    let _graceful = signals::Graceful::enter("finishing the cases in flight");
+    let _graceful = signals::Graceful::enter("stopping the cases in flight");
     let bar = progress(n, what);
     let started = Instant::now();
     let mut interrupted = None;
@@ -85,7 +87,7 @@ pub(crate) fn stream_rows<T: Send>(
         if signals::received().is_some() {
             None
         } else {
-            Some(eval(ws, i))
+            eval(ws, i)
         }
     };
     let mut write_all = |w: &mut dyn Write| -> anyhow::Result<u64> {

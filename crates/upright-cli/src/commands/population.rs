@@ -3,6 +3,7 @@
 //! quantiles). Rows stream like `upright sweep`'s (crate::batch).
 
 use crate::args::PopulationArgs;
+use crate::batch::signals;
 use crate::batch::{
     exit_if_interrupted, load_base, outcome_fields, pool, stream_rows, Tally, OUTCOME_COLUMNS,
 };
@@ -13,7 +14,7 @@ use crate::output::csv::field;
 use crate::output::csv::row;
 use crate::output::numbers::num;
 use anyhow::Context;
-use upright::batch::run_case;
+use upright::batch::run_case_with;
 use upright::batch::{GroupSummary, Summary, PERSON_COLUMNS, QUANTILES};
 
 /// The summary as CSV.
@@ -117,7 +118,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
         |ws, i| {
             let person = population.draw(seed, i);
             let s = person.scenario(base);
-            let r = run_case(ws, &s);
+            let r = run_case_with(ws, &s, Some(signals::stop_flag()))?;
             let mut line = format!(
                 "{i},{},{}",
                 field(&names[person.group]),
@@ -130,7 +131,7 @@ pub fn run(args: &PopulationArgs) -> CliResult {
             line.push(',');
             line.push_str(&outcome_fields(&r));
             line.push('\n');
-            (line, (person.group, r))
+            Some((line, (person.group, r)))
         },
         |i, (group, r)| {
             tally.add(i, &r);

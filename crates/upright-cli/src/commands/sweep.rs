@@ -10,6 +10,7 @@
 //! at a time, no trajectories.
 
 use crate::args::SweepArgs;
+use crate::batch::signals;
 use crate::batch::{
     check_outputs, exit_if_interrupted, load_base, outcome_fields, pool, stream_rows, Tally,
     OUTCOME_COLUMNS,
@@ -88,7 +89,7 @@ pub fn run(args: &SweepArgs) -> CliResult {
         &header,
         "sweep",
         |ws, i| {
-            let r = sweep.evaluate(ws, i);
+            let r = sweep.evaluate_with(ws, i, Some(signals::stop_flag()))?;
             let mut line = i.to_string();
             for v in sweep.values(i) {
                 line.push(',');
@@ -97,7 +98,7 @@ pub fn run(args: &SweepArgs) -> CliResult {
             line.push(',');
             line.push_str(&outcome_fields(&r));
             line.push('\n');
-            (line, r)
+            Some((line, r))
         },
         |i, r| {
             tally.add(i, &r);
@@ -165,7 +166,7 @@ fn run_peer_cases(args: &SweepArgs, cases: &Path, pool: &rayon::ThreadPool) -> C
                 },
                 Err(_) => format!("{i},,,\n"),
             };
-            (line, r)
+            Some((line, r))
         },
         |i, r| tally.add(i, &r),
     )?;

@@ -35,11 +35,15 @@ use crate::files::scenario_file::{
 use crate::model::criteria::{Criterion, Direction};
 use crate::model::profile::{Profile, ProfilePreset};
 use crate::model::scenario::{default_duration_s, default_time_step_s, Scenario};
+use crate::sim::error::SimulationError;
 use crate::sim::outcome::{EndReason, Outcome, Peaks, SimulationResult};
-use crate::sim::simulation::{simulate_in, RunOptions, StopRule, Workspace};
+use crate::sim::simulation::{
+    simulate_in, simulate_with, RunHooks, RunOptions, StopRule, Workspace,
+};
 use crate::Controller;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 use toml::{Table, Value};
 
 /// Run options of every sweep, population and envelope case.
@@ -372,6 +376,22 @@ pub fn run_case(ws: &mut Workspace, s: &Scenario) -> Result<CaseResult, CaseErro
         .map_err(|e| e.to_string())
 }
 
+/// Runs one scenario as a sweep case that `cancel` can stop inside the run: `None`
+/// when it did (the case has no result; a batch drops it and every later case, so
+/// its output stays a prefix).
+pub fn run_case_with(
+    ws: &mut Workspace,
+    s: &Scenario,
+    cancel: Option<&AtomicBool>,
+) -> Option<Result<CaseResult, CaseError>> {
+    let hooks = RunHooks { cancel, rows: None };
+    match simulate_with(ws, s, &CASE_OPTIONS, hooks) {
+        Ok(r) => Some(Ok(CaseResult::of(&r))),
+        Err(SimulationError::Cancelled { .. }) => None,
+        Err(e) => Some(Err(e.to_string())),
+    }
+}
+
 /// Most cases a sweep may have without being asked explicitly (`--yes`).
 pub const LARGE_SWEEP_CASES: u64 = 1_000_000;
 
@@ -539,6 +559,19 @@ impl Sweep {
     /// Simulates a case.
     pub fn evaluate(&self, ws: &mut Workspace, case: u64) -> Result<CaseResult, CaseError> {
         run_case(ws, &self.scenario(case)?)
+    }
+
+    /// [`Sweep::evaluate`] that `cancel` can stop inside the run ([`run_case_with`]).
+    pub fn evaluate_with(
+        &self,
+        ws: &mut Workspace,
+        case: u64,
+        cancel: Option<&AtomicBool>,
+    ) -> Option<Result<CaseResult, CaseError>> {
+        match self.scenario(case) {
+            Ok(s) => run_case_with(ws, &s, cancel),
+            Err(e) => Some(Err(e)),
+        }
     }
 }
 
