@@ -81,7 +81,7 @@ fn check_log_overlaps_the_run(loaded: &LoadedScenario) -> CliResult {
 /// Loads the population of the scenario (its `[population]` table or the defaults),
 /// restricted to `--group`.
 pub fn load_population(loaded: &LoadedScenario, groups: &[String]) -> CliResult<Population> {
-    let mut p = Population::from_scenario_table(&loaded.table, &loaded.model)?;
+    let mut p = upright::files::population_of_scenario(&loaded.table, &loaded.model)?;
     p.select(groups)?;
     Ok(p)
 }

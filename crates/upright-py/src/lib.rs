@@ -787,7 +787,7 @@ fn sweep<'py>(
 }
 
 fn load_population(py: Python<'_>, base: &Base, groups: &[String]) -> PyResult<Population> {
-    let mut p = Population::from_scenario_table(&base.loaded.table, &base.loaded.model)
+    let mut p = upright::files::population_of_scenario(&base.loaded.table, &base.loaded.model)
         .map_err(|e| file_error(py, &e, Some(&base.loaded.table)))?;
     p.select(groups).map_err(|e| {
         let mut e = e;

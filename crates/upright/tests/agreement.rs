@@ -6,7 +6,6 @@
 //! Every key of `scenario_file::all_keys()` must appear in [`CASES`] or in
 //! [`NOT_SET_HERE`] with the reason, so a new key fails here until it is covered.
 
-use upright::batch::Population;
 use upright::batch::{pulse_scenario, EnvelopeSpec};
 use upright::batch::{run_case, Axis, Sweep};
 use upright::files::scenario_to_table;
@@ -280,9 +279,9 @@ fn simulate_sweep_envelope_and_population_agree_on_every_key() {
 
         // A population case keeps the base's profile, criteria, timing and initial
         // state, and its own scenario reruns from its file to the same bits.
-        let population = Population::from_scenario_table(&loaded.table, &loaded.model).unwrap();
+        let population = upright::files::population_of_scenario(&loaded.table, &loaded.model).unwrap();
         let case = population.draw(1, 0).scenario(s);
-        let before = Population::from_scenario_table(&plain.table, &plain.model)
+        let before = upright::files::population_of_scenario(&plain.table, &plain.model)
             .unwrap()
             .draw(1, 0)
             .scenario(&plain.scenario);

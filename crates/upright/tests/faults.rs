@@ -3,7 +3,6 @@
 //! delay is 0.
 
 use upright::batch::run_case;
-use upright::batch::Population;
 use upright::files::{parse_csv_profile, ECHO_CHARS};
 use upright::{Passenger, Profile, Scenario, Workspace};
 
@@ -55,7 +54,7 @@ fn a_huge_bad_field_is_not_echoed_whole() {
 #[test]
 fn a_population_without_delay_runs() {
     let table: toml::Table = toml::from_str("delay_s = 0\n").unwrap();
-    let p = Population::from_table(&table, &upright::HumanModel::default()).unwrap();
+    let p = upright::files::population_from_table(&table, &upright::HumanModel::default()).unwrap();
     let profile = upright::model::PROFILE_PRESETS[0].pulse.clone();
     let base = Scenario::new(Passenger::male_50th(), Profile::Trapezoid(profile));
     let mut ws = Workspace::default();

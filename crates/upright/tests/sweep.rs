@@ -361,7 +361,7 @@ delay_s = { dist = "uniform", min = 0.1, max = 0.2 }
 share = 1
 "#;
         let loaded = load_str(text, None, &[]).unwrap();
-        let p = Population::from_scenario_table(&loaded.table, &loaded.model).unwrap();
+        let p = upright::files::population_of_scenario(&loaded.table, &loaded.model).unwrap();
         assert_eq!(p.groups.len(), 1);
         assert_eq!(p.groups[0].name, "female-60+");
         for i in 0..200 {

@@ -5,6 +5,7 @@
 pub(crate) mod calibration_file;
 pub mod keys;
 pub(crate) mod peer_cases;
+pub(crate) mod population_file;
 pub(crate) mod profile_csv;
 pub(crate) mod scenario_dump;
 pub(crate) mod scenario_file;
@@ -12,6 +13,7 @@ pub(crate) mod scenario_file;
 pub use calibration_file::{load_dataset, parse_free_key};
 pub use keys::{Key, KEYS};
 pub use peer_cases::{peer_case_scenario, read_peer_cases, PEER_COLUMNS};
+pub use population_file::{population_from_table, population_of_scenario};
 pub use profile_csv::{
     parse_csv_profile, read_csv_profile, CsvError, CsvProfile, ECHO_CHARS, GAP_WARNING_FACTOR,
     LOOKS_LIKE_G_MPS2,

@@ -585,7 +585,7 @@ fn resolve(
     // Only `population` and `envelope --population` read [population], but a file is
     // valid or not whatever the command: `check` and `simulate` refuse a bad one too.
     if table.contains_key("population") {
-        crate::batch::population::Population::from_scenario_table(table, &model).map_err(|e| {
+        crate::files::population_file::population_of_scenario(table, &model).map_err(|e| {
             let key = e.key.clone().unwrap_or_else(|| "population".into());
             let (line, message) = ctx.place(&key, e.message.clone());
             FileError {
