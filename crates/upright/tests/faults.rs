@@ -66,3 +66,18 @@ fn a_population_without_delay_runs() {
         run_case(&mut ws, &s).unwrap_or_else(|e| panic!("case {i}: {e}"));
     }
 }
+
+/// A runaway state is reported with its numbers in exponent form, not as
+/// 300-digit decimals (issue 10: some numbers printed as 300-digit strings).
+#[test]
+fn a_runaway_states_numbers_are_short() {
+    let e = upright::SimulationError::NonFinite {
+        time_s: 1.25,
+        theta_rad: 1e300,
+        omega_radps: -3.7e-320,
+    };
+    let text = e.to_string();
+    assert!(text.contains("t = 1.25 s") && text.contains("1e300"), "{text}");
+    assert!(text.contains("-3.7e-320"), "{text}");
+    assert!(text.len() < 250, "{} chars: {text}", text.len());
+}

@@ -399,7 +399,7 @@ const FIX_ACCEL: &str = "an acceleration in m/s², negative for braking, e.g. -2
 
 /// A value for a message: plain, or in exponent form when very large or small (so
 /// 1e300 is not printed as 301 digits).
-fn num(v: f64) -> String {
+pub(crate) fn num(v: f64) -> String {
     if v.is_finite() && v != 0.0 && !(1e-6..1e9).contains(&v.abs()) {
         format!("{v:e}")
     } else {

@@ -1,6 +1,7 @@
 //! Errors. An error is for bad input or a broken computation; losing balance is an
 //! [`crate::Outcome`], not an error.
 
+use crate::model::scenario::num;
 use thiserror::Error;
 
 /// A parameter that cannot be simulated: names the field, the value and the fix.
@@ -39,8 +40,9 @@ pub enum SimulationError {
     /// jumped past 180° in one step (the step is too long for the stiffness: RK4 is
     /// unstable there).
     #[error(
-        "the integration became unstable (a non-finite or runaway state) at t = {time_s} s (θ = {theta_rad} rad, ω = {omega_radps} rad/s). \
-         Fix: use a smaller time_step_s, or check for extreme gains, stiffness or inertia"
+        "the integration became unstable (a non-finite or runaway state) at t = {} s (θ = {} rad, ω = {} rad/s). \
+         Fix: use a smaller time_step_s, or check for extreme gains, stiffness or inertia",
+        num(*.time_s), num(*.theta_rad), num(*.omega_radps)
     )]
     NonFinite {
         /// Time \[s\] of the first non-finite state.
@@ -54,7 +56,7 @@ pub enum SimulationError {
     /// was raised ([`crate::sim::simulation::RunHooks::cancel`]), or its trajectory sink
     /// asked to stop. A stopped run has no outcome (a run cut short would read as
     /// balanced), so this is an error, not an [`crate::EndReason`].
-    #[error("the run was stopped at t = {time_s} s before it ended")]
+    #[error("the run was stopped at t = {} s before it ended", num(*.time_s))]
     Cancelled {
         /// How far the run got \[s\].
         time_s: f64,
