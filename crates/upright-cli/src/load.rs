@@ -3,7 +3,6 @@
 //! through here, so one scenario gives one answer whatever the command.
 
 use crate::error::{CliError, CliResult};
-use crate::numbers::num;
 use upright::population::Population;
 use upright::scenario_file::{load_file, load_str, LoadedScenario, Override};
 
@@ -44,7 +43,9 @@ pub fn load(
             value: toml::Value::Table(t),
         });
     }
-    let loaded = match scenario {
+    // A log that does not overlap the run (epoch-millisecond timestamps with a short
+    // duration_s) is refused by the library's validation, for every command and case.
+    Ok(match scenario {
         // A `--json` result: its resolved scenario, rerun (--set applies on top).
         Some(path) if crate::provenance::is_run_file(path) => {
             let text = crate::provenance::scenario_of_run_file(path)?;
@@ -55,27 +56,7 @@ pub fn load(
         // edits the default's profile and `--set preset=NAME` replaces the preset
         // (instead of having the default's keys laid over it).
         None => load_str("preset = \"default\"\n", None, &overrides)?,
-    };
-    check_log_overlaps_the_run(&loaded)?;
-    Ok(loaded)
-}
-
-/// Refuses a sampled profile that starts after the run ends: the run would see no
-/// acceleration at all (an epoch-millisecond log with a short `duration_s` did,
-/// silently, and kept balance).
-fn check_log_overlaps_the_run(loaded: &LoadedScenario) -> CliResult {
-    let s = &loaded.scenario;
-    if let upright::Profile::Samples(p) = &s.profile {
-        let first = p.time_s[0];
-        if first >= s.duration_s {
-            return Err(CliError::Input(format!(
-                "profile: the samples start at t = {} s, at or after the end of the run (duration_s = {} s): the run would see no acceleration at all\n  fix: count the times from the start of the run (for timestamps such as epoch milliseconds, subtract the first one), or raise duration_s",
-                num(first),
-                num(s.duration_s)
-            )));
-        }
-    }
-    Ok(())
+    })
 }
 
 /// Loads the population of the scenario (its `[population]` table or the defaults),

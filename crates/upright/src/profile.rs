@@ -5,7 +5,8 @@
 //! jumps; [`Profile::breakpoints`] lists them so the integrator can end a step on
 //! each one and sample the input from the correct side ([`Side`]).
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::sync::{Arc, Weak};
 
 /// Which one-sided limit to take where the profile may jump.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,14 +56,108 @@ pub struct Step {
     pub duration_s: Option<f64>,
 }
 
+/// An immutable series of numbers, shared between its clones: cloning a
+/// [`Samples`] profile (a scenario per sweep case, per passenger) copies a pointer,
+/// not the log. Build it from a `Vec<f64>` (`vec![0.0, 1.0].into()`, no copy); read
+/// it as a `[f64]` slice.
+#[derive(Clone, Default, PartialEq)]
+pub struct Series(Arc<Vec<f64>>);
+
+impl Series {
+    /// Whether two series share their storage (not only equal values).
+    pub fn ptr_eq(a: &Series, b: &Series) -> bool {
+        Arc::ptr_eq(&a.0, &b.0)
+    }
+
+    /// A handle that does not keep the values alive (for a cache).
+    pub(crate) fn downgrade(&self) -> WeakSeries {
+        WeakSeries(Arc::downgrade(&self.0))
+    }
+}
+
+/// A [`Series`] that may have been dropped. It holds no values: the numbers are
+/// freed with the last [`Series`].
+#[derive(Debug, Clone)]
+pub(crate) struct WeakSeries(Weak<Vec<f64>>);
+
+impl WeakSeries {
+    /// The series, if a [`Series`] still holds it.
+    pub(crate) fn upgrade(&self) -> Option<Series> {
+        self.0.upgrade().map(Series)
+    }
+}
+
+impl std::ops::Deref for Series {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.0
+    }
+}
+
+impl From<Vec<f64>> for Series {
+    fn from(v: Vec<f64>) -> Series {
+        Series(Arc::new(v))
+    }
+}
+
+impl FromIterator<f64> for Series {
+    fn from_iter<I: IntoIterator<Item = f64>>(iter: I) -> Series {
+        Series::from(iter.into_iter().collect::<Vec<f64>>())
+    }
+}
+
+impl<'a> IntoIterator for &'a Series {
+    type Item = &'a f64;
+    type IntoIter = std::slice::Iter<'a, f64>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter()
+    }
+}
+
+impl std::fmt::Debug for Series {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.0.iter()).finish()
+    }
+}
+
+impl PartialEq<[f64]> for Series {
+    fn eq(&self, other: &[f64]) -> bool {
+        self.0.as_slice() == other
+    }
+}
+
+impl<const N: usize> PartialEq<[f64; N]> for Series {
+    fn eq(&self, other: &[f64; N]) -> bool {
+        self.0.as_slice() == other
+    }
+}
+
+impl PartialEq<Vec<f64>> for Series {
+    fn eq(&self, other: &Vec<f64>) -> bool {
+        *self.0 == *other
+    }
+}
+
+impl Serialize for Series {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.0.as_slice().serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Series {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Series, D::Error> {
+        Vec::<f64>::deserialize(d).map(Series::from)
+    }
+}
+
 /// Sampled acceleration: linear between points, 0 before the first, the last value
-/// held after the last.
+/// held after the last. The two series are shared between clones ([`Series`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Samples {
     /// Sample times \[s\], strictly increasing.
-    pub time_s: Vec<f64>,
+    pub time_s: Series,
     /// Accelerations \[m/s²\] at those times.
-    pub accel_mps2: Vec<f64>,
+    pub accel_mps2: Series,
 }
 
 impl Samples {
@@ -180,7 +275,7 @@ impl Profile {
                 Some(d) => vec![p.onset_s, p.onset_s + d],
                 None => vec![p.onset_s],
             },
-            Profile::Samples(p) => p.time_s.clone(),
+            Profile::Samples(p) => p.time_s.to_vec(),
         }
     }
 

@@ -308,6 +308,7 @@ impl Scenario {
                 "shorten duration_s or lengthen time_step_s",
             ));
         }
+        self.validate_profile_window()?;
         finite(
             "initial.theta_rad",
             self.initial.theta_rad,
@@ -324,6 +325,37 @@ impl Scenario {
                 t,
                 "an ankle torque in N·m, e.g. 31, or omit it",
             )?;
+        }
+        Ok(())
+    }
+
+    /// A sampled profile must overlap the run \[0, duration\]: a log that starts at or
+    /// after the end (epoch-millisecond timestamps with a short `duration_s`) would
+    /// be a silent zero profile, one that ends before 0 its last value held.
+    fn validate_profile_window(&self) -> Result<(), InvalidParameter> {
+        let Profile::Samples(s) = &self.profile else {
+            return Ok(());
+        };
+        const FIX: &str = "count the times from the start of the run, t = 0 (for timestamps such as epoch milliseconds, subtract the first one), or change duration_s";
+        let (first, last) = (s.time_s[0], s.time_s[s.time_s.len() - 1]);
+        if first >= self.duration_s {
+            return Err(InvalidParameter::new(
+                "profile.time_s",
+                format!("{} s", num(first)),
+                &format!(
+                    "is the first sample's time, at or after the end of the run (duration_s = {} s): the run would see no acceleration at all",
+                    num(self.duration_s)
+                ),
+                FIX,
+            ));
+        }
+        if last < 0.0 {
+            return Err(InvalidParameter::new(
+                "profile.time_s",
+                format!("{} s", num(last)),
+                "is the last sample's time, before the run starts at t = 0: the run would see only the last acceleration, held",
+                FIX,
+            ));
         }
         Ok(())
     }
@@ -371,9 +403,14 @@ impl Scenario {
                         "give at least two (time_s, accel_mps2) points, or use kind = \"step\"",
                     ));
                 }
+                // The keys are formatted only for a bad sample: a log has millions.
                 for (i, (&t, &a)) in s.time_s.iter().zip(&s.accel_mps2).enumerate() {
-                    finite(&format!("profile.time_s[{i}]"), t, FIX_TIME)?;
-                    finite(&format!("profile.accel_mps2[{i}]"), a, FIX_ACCEL)?;
+                    if !t.is_finite() {
+                        finite(&format!("profile.time_s[{i}]"), t, FIX_TIME)?;
+                    }
+                    if !a.is_finite() {
+                        finite(&format!("profile.accel_mps2[{i}]"), a, FIX_ACCEL)?;
+                    }
                     if i > 0 && t <= s.time_s[i - 1] {
                         return Err(InvalidParameter::new(
                             &format!("profile.time_s[{i}]"),

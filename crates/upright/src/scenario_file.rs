@@ -1146,7 +1146,13 @@ fn resolve_profile(
                 }
                 (None, Some(time_s), Some(accel_mps2)) => {
                     let label = format!("samples ({} points)", time_s.len());
-                    Ok((Profile::Samples(Samples { time_s, accel_mps2 }), label))
+                    Ok((
+                        Profile::Samples(Samples {
+                            time_s: time_s.into(),
+                            accel_mps2: accel_mps2.into(),
+                        }),
+                        label,
+                    ))
                 }
                 (Some(_), _, _) => Err(s.err(
                     "csv",

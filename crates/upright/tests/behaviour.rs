@@ -216,8 +216,8 @@ fn no_criterion_fires_before_the_profile_starts() {
 #[test]
 fn samples_interpolate_and_hold() {
     let p = Profile::Samples(Samples {
-        time_s: vec![1.0, 2.0, 4.0],
-        accel_mps2: vec![-1.0, -3.0, -2.0],
+        time_s: vec![1.0, 2.0, 4.0].into(),
+        accel_mps2: vec![-1.0, -3.0, -2.0].into(),
     });
     let a = |t| p.accel_mps2(t, Side::Right);
     assert_eq!(a(0.5), 0.0);
@@ -365,8 +365,8 @@ fn a_fall_no_criterion_catches_is_not_balanced() {
 fn a_crossing_in_a_breakpoints_right_limit_is_caught() {
     let mut s = reference::delayed_pd_braking();
     s.profile = Profile::Samples(Samples {
-        time_s: vec![0.5, 0.501],
-        accel_mps2: vec![0.6, 0.0],
+        time_s: vec![0.5, 0.501].into(),
+        accel_mps2: vec![0.6, 0.0].into(),
     });
     s.criteria = Criteria::new(&[Criterion::Xcom]);
     let r = run(&s);

@@ -173,7 +173,10 @@ fn profile() -> impl Strategy<Value = Profile> {
                 accel_mps2.push(a);
                 t += dt;
             }
-            Profile::Samples(Samples { time_s, accel_mps2 })
+            Profile::Samples(Samples {
+                time_s: time_s.into(),
+                accel_mps2: accel_mps2.into(),
+            })
         });
     prop_oneof![trapezoid, step, samples]
 }

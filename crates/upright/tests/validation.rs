@@ -71,8 +71,8 @@ fn each_bad_value_names_its_field() {
             "profile.time_s[2]",
             Box::new(|s| {
                 s.profile = Profile::Samples(Samples {
-                    time_s: vec![0.0, 1.0, 1.0],
-                    accel_mps2: vec![0.0, -1.0, -1.0],
+                    time_s: vec![0.0, 1.0, 1.0].into(),
+                    accel_mps2: vec![0.0, -1.0, -1.0].into(),
                 })
             }),
         ),
@@ -80,8 +80,8 @@ fn each_bad_value_names_its_field() {
             "profile.time_s",
             Box::new(|s| {
                 s.profile = Profile::Samples(Samples {
-                    time_s: vec![0.0],
-                    accel_mps2: vec![-1.0],
+                    time_s: vec![0.0].into(),
+                    accel_mps2: vec![-1.0].into(),
                 })
             }),
         ),
@@ -89,8 +89,8 @@ fn each_bad_value_names_its_field() {
             "profile.accel_mps2[1]",
             Box::new(|s| {
                 s.profile = Profile::Samples(Samples {
-                    time_s: vec![0.0, 1.0],
-                    accel_mps2: vec![0.0, f64::NAN],
+                    time_s: vec![0.0, 1.0].into(),
+                    accel_mps2: vec![0.0, f64::NAN].into(),
                 })
             }),
         ),

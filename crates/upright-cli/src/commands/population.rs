@@ -147,16 +147,19 @@ pub fn run(args: &PopulationArgs) -> CliResult {
         write_atomic(path, summary_csv(&lines).as_bytes())
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    crate::provenance::write_meta(
-        args.run.output.as_deref(),
-        &crate::provenance::meta(
-            "population",
-            &loaded,
-            args.n,
-            streamed.done,
-            serde_json::json!({ "seed": seed, "n": args.n, "groups": names }),
-        ),
-    )?;
+    // Built only when written: it holds the resolved scenario, every sample of a log.
+    if args.run.output.is_some() {
+        crate::provenance::write_meta(
+            args.run.output.as_deref(),
+            &crate::provenance::meta(
+                "population",
+                &loaded,
+                args.n,
+                streamed.done,
+                serde_json::json!({ "seed": seed, "n": args.n, "groups": names }),
+            ),
+        )?;
+    }
     exit_if_interrupted(&streamed, args.n, args.run.output.as_deref())?;
     if let Some(dir) = &args.run.plot {
         let subtitle = format!(

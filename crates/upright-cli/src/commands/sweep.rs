@@ -110,16 +110,19 @@ pub fn run(args: &SweepArgs) -> CliResult {
         .iter()
         .map(|a| serde_json::json!({ "key": a.key, "values": a.values }))
         .collect();
-    crate::provenance::write_meta(
-        args.run.output.as_deref(),
-        &crate::provenance::meta(
-            "sweep",
-            &loaded,
-            n,
-            streamed.done,
-            serde_json::json!({ "varied": varied }),
-        ),
-    )?;
+    // Built only when written: it holds the resolved scenario, every sample of a log.
+    if args.run.output.is_some() {
+        crate::provenance::write_meta(
+            args.run.output.as_deref(),
+            &crate::provenance::meta(
+                "sweep",
+                &loaded,
+                n,
+                streamed.done,
+                serde_json::json!({ "varied": varied }),
+            ),
+        )?;
+    }
     exit_if_interrupted(&streamed, n, args.run.output.as_deref())?;
     if let Some(dir) = &args.run.plot {
         let written = plot_sweep::write_heat_map(dir, &loaded.name, &sweep, &foot_off)
