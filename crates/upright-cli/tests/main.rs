@@ -12,6 +12,7 @@
 //! - `limits`: size guards (`--yes`), the `--threads` cap.
 //! - `interrupts`: Ctrl-C and SIGTERM: exit statuses, truncated outputs, no temp files.
 //! - `streams`: a closed or full stdout, a full stderr.
+//! - `logs`: big acceleration logs: peak memory, a log outside the run, sweeps.
 
 mod agreement;
 mod bad_input;
@@ -20,6 +21,7 @@ mod errors;
 mod files;
 mod interrupts;
 mod limits;
+mod logs;
 mod misleading;
 mod outputs;
 mod provenance;

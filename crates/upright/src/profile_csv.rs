@@ -335,7 +335,7 @@ enum Quote {
     /// Inside quotes.
     Quoted,
     /// Just after a quote inside quotes: `""` is a quote, anything else ends them.
-    AfterQuote,
+    Closing,
 }
 
 /// Fields with quotes, as the csv crate reads them (RFC 4180 with its leniencies):
@@ -362,17 +362,17 @@ impl Quoted {
         for &b in text.as_bytes() {
             self.state = match (self.state, b) {
                 (Quote::Start, b'"') => Quote::Quoted,
-                (Quote::Start | Quote::Field | Quote::AfterQuote, b',') => {
+                (Quote::Start | Quote::Field | Quote::Closing, b',') => {
                     self.ranges.push(self.from..self.out.len());
                     self.from = self.out.len();
                     Quote::Start
                 }
-                (Quote::Quoted, b'"') => Quote::AfterQuote,
+                (Quote::Quoted, b'"') => Quote::Closing,
                 (Quote::Quoted, _) => {
                     self.out.push(b);
                     Quote::Quoted
                 }
-                (Quote::AfterQuote, b'"') => {
+                (Quote::Closing, b'"') => {
                     self.out.push(b'"');
                     Quote::Quoted
                 }
@@ -769,6 +769,7 @@ fn parse_reader<R: Read>(
                 let rest = (size.saturating_sub(r.offset) as f64 / per_row * 1.05) as usize;
                 time_s.reserve_exact(rest + 16);
                 accel_mps2.reserve_exact(rest + 16);
+                steps.steps.reserve_exact(rest + 16);
             }
         }
         time_s.push(t);

@@ -6,6 +6,8 @@
 //! - `behaviour`: controllers, criteria, profiles and outputs do what their docs say.
 //! - `validation`: bad input is refused with the field, the value and the fix.
 //! - `faults`: inputs that used to give silently wrong or misleading results.
+//! - `logs`: big CSV logs: parsed once and shared, memory bounded by the samples.
+//!   It installs the binary's allocator (a per-thread byte counter).
 
 mod accuracy;
 mod agreement;
@@ -13,6 +15,7 @@ mod behaviour;
 mod calibration;
 mod common;
 mod faults;
+mod logs;
 mod physics;
 mod physiology;
 mod properties;
