@@ -690,6 +690,7 @@ fn parse_reader<R: Read>(
     let mut steps = LineSteps::default();
     let (mut prev_line, mut data_from) = (0u64, 0u64);
     let mut peak = 0.0f64;
+    let (mut min_step, mut max_step) = (f64::INFINITY, 0.0f64);
     for_each_record(&mut lines, &io_err, &not_utf8, |r| {
         let Some(h) = &head else {
             // Whitespace-only lines before the header are blank lines.
@@ -748,6 +749,8 @@ fn parse_reader<R: Read>(
         let t = field(ti, tf)?;
         let a = field(ai, af)?;
         if let Some(&prev) = time_s.last() {
+            let step = t - prev;
+            (min_step, max_step) = (min_step.min(step), max_step.max(step));
             if t <= prev {
                 let what = if t == prev {
                     "repeats"
@@ -802,11 +805,21 @@ fn parse_reader<R: Read>(
             "{name}: the largest |{aname}| is {peak} m/s², small for a vehicle; if the log is in g, name the column accel_g"
         ));
     }
-    let limit = GAP_WARNING_FACTOR * median_step(&time_s);
-    let mut gaps = time_s
-        .windows(2)
-        .enumerate()
-        .filter(|(_, w)| w[1] - w[0] > limit);
+    // No step exceeds 10× the median when none exceeds 10× the smallest (the
+    // common case, a regularly sampled log): the median is not needed.
+    let gaps = |limit: f64| {
+        time_s
+            .windows(2)
+            .enumerate()
+            .filter(move |(_, w)| w[1] - w[0] > limit)
+    };
+    let mut gaps = if max_step > GAP_WARNING_FACTOR * min_step {
+        Some(gaps(GAP_WARNING_FACTOR * median_step(&time_s)))
+    } else {
+        None
+    }
+    .into_iter()
+    .flatten();
     if let Some((i, w)) = gaps.next() {
         let count = 1 + gaps.count();
         let line = steps.line_of(h.line, i + 1);
