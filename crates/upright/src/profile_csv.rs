@@ -9,17 +9,17 @@
 //!
 //! **Big logs.** The file is streamed in chunks of [`CHUNK_BYTES`], line by line:
 //! it is never held whole in memory, and the samples are stored once, as `f64`
-//! (16 bytes per sample, plus 1 byte per sample of line bookkeeping while parsing
-//! and 8 bytes per sample for a moment to find the median step). Numbers are read
-//! by the standard library's parser (correctly rounded, Eisel–Lemire), so a value
-//! reads to the same bits as before.
+//! (16 bytes per sample, plus 1 byte per sample of line bookkeeping while parsing;
+//! the median step is found without copying the steps). Numbers are read by the
+//! standard library's parser (correctly rounded, Eisel–Lemire), so a field is a
+//! number, and reads to the same bits, exactly as before.
 //!
 //! **Parsed once per process and file.** [`read_csv_profile`] keeps a cache keyed by
 //! the path and the file's identity (canonical path, size, modification time): a
 //! second read of an unchanged file while its samples are still in use (a sweep's
 //! base scenario holds them while every case is resolved) shares them instead of
-//! parsing the file again. The cache holds no samples itself ([`Series`] handles
-//! that do not keep them alive): once the last scenario using a log is dropped, its
+//! parsing the file again. The cache holds no samples itself (weak handles of the
+//! [`Series`](crate::profile::Series), which do not keep them alive): once the last scenario using a log is dropped, its
 //! memory is freed and a later read parses the file again.
 
 use crate::profile::{Samples, WeakSeries};
