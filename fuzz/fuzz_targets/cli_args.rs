@@ -103,12 +103,8 @@ fn envelope(a: &EnvelopeArgs) {
     }) else {
         return;
     };
-    let guard = upright_cli::limits::check_count(
-        u128::from(count) * 4,
-        a.yes,
-        "the envelope has",
-        "fewer",
-    );
+    let guard =
+        upright_cli::limits::check_count(u128::from(count) * 4, a.yes, "the envelope has", "fewer");
     if shown(guard).is_none() {
         return;
     }
@@ -118,7 +114,10 @@ fn envelope(a: &EnvelopeArgs) {
     jerks.extend((0..count).map(|i| grid_value(start, end, count, i)));
     let (lo, hi) = (start.min(end), start.max(end));
     for j in &jerks {
-        assert!(j.is_finite() && *j >= lo && *j <= hi, "jerk {j} outside {lo}..{hi}");
+        assert!(
+            j.is_finite() && *j >= lo && *j <= hi,
+            "jerk {j} outside {lo}..{hi}"
+        );
     }
     let Some(loaded) = shown(upright_cli::load::load(None, &a.run.set, None)) else {
         return;
