@@ -13,6 +13,7 @@
 //! - `interrupts`: Ctrl-C and SIGTERM: exit statuses, truncated outputs, no temp files.
 //! - `memory`: peak RSS of a 10⁷-step run, with and without outputs.
 //! - `streams`: a closed or full stdout, a full stderr.
+//! - `logs`: big acceleration logs: peak memory, a log outside the run, sweeps.
 
 mod agreement;
 mod bad_input;
@@ -21,6 +22,7 @@ mod errors;
 mod files;
 mod interrupts;
 mod limits;
+mod logs;
 mod memory;
 mod misleading;
 mod outputs;

@@ -22,7 +22,8 @@ pub use passenger::{
 };
 pub use presets::{ScenarioPreset, SCENARIO_PRESETS};
 pub use profile::{
-    CompiledProfile, Profile, ProfilePreset, Samples, Side, Step, Trapezoid, PROFILE_PRESETS,
+    CompiledProfile, Profile, ProfilePreset, Samples, Series, Side, Step, Trapezoid,
+    PROFILE_PRESETS,
 };
 pub use report2021::{ReportCase, TABLE_5_1};
 pub use scenario::{
