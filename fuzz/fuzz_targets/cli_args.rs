@@ -63,7 +63,7 @@ fn sweep(a: &SweepArgs) {
             "the size guard counted {text:?} wrong"
         );
     }
-    let Some(loaded) = shown(upright_cli::load::load(None, &a.run.set, None)) else {
+    let Some(loaded) = shown(upright_cli::load::load(None, &a.scenario.overrides.set, None)) else {
         return;
     };
     let Some(sweep) = shown(Sweep::new(&loaded, None, axes).map_err(Into::into)) else {
@@ -119,7 +119,7 @@ fn envelope(a: &EnvelopeArgs) {
             "jerk {j} outside {lo}..{hi}"
         );
     }
-    let Some(loaded) = shown(upright_cli::load::load(None, &a.run.set, None)) else {
+    let Some(loaded) = shown(upright_cli::load::load(None, &a.scenario.overrides.set, None)) else {
         return;
     };
     let spec = upright::batch::EnvelopeSpec::of(&loaded, jerks, a.max_peak);
