@@ -63,7 +63,11 @@ fn sweep(a: &SweepArgs) {
             "the size guard counted {text:?} wrong"
         );
     }
-    let Some(loaded) = shown(upright_cli::load::load(None, &a.scenario.overrides.set, None)) else {
+    let Some(loaded) = shown(upright_cli::load::load(
+        None,
+        &a.scenario.overrides.set,
+        None,
+    )) else {
         return;
     };
     let Some(sweep) = shown(Sweep::new(&loaded, None, axes).map_err(Into::into)) else {
@@ -119,7 +123,11 @@ fn envelope(a: &EnvelopeArgs) {
             "jerk {j} outside {lo}..{hi}"
         );
     }
-    let Some(loaded) = shown(upright_cli::load::load(None, &a.scenario.overrides.set, None)) else {
+    let Some(loaded) = shown(upright_cli::load::load(
+        None,
+        &a.scenario.overrides.set,
+        None,
+    )) else {
         return;
     };
     let spec = upright::batch::EnvelopeSpec::of(&loaded, jerks, a.max_peak);
