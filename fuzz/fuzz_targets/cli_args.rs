@@ -49,7 +49,7 @@ fn sweep(a: &SweepArgs) {
         .iter()
         .map(|v| Axis::value_count(v).unwrap_or(1) as u128)
         .product();
-    let guard = upright_cli::limits::check_count(planned, a.yes, "the --vary grid has", "fewer");
+    let guard = upright_cli::batch::limits::check_count(planned, a.yes, "the --vary grid has", "fewer");
     if shown(guard).is_none() || planned > MAX_BUILT_CASES {
         return;
     }
@@ -108,11 +108,11 @@ fn envelope(a: &EnvelopeArgs) {
         return;
     };
     let guard =
-        upright_cli::limits::check_count(u128::from(count) * 4, a.yes, "the envelope has", "fewer");
+        upright_cli::batch::limits::check_count(u128::from(count) * 4, a.yes, "the envelope has", "fewer");
     if shown(guard).is_none() {
         return;
     }
-    let Some(mut jerks) = shown(upright_cli::limits::vec_for::<f64>(count, "--jerk")) else {
+    let Some(mut jerks) = shown(upright_cli::batch::limits::vec_for::<f64>(count, "--jerk")) else {
         return;
     };
     jerks.extend((0..count).map(|i| grid_value(start, end, count, i)));

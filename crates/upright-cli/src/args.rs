@@ -29,28 +29,34 @@ pub enum Command {
     ///
     /// Example: upright keys --section profile
     Keys(KeysArgs),
-    /// Validate a scenario file without running it.
+    /// Validate a scenario file, with its `--set` overrides applied as `simulate`
+    /// would apply them, without running it.
     ///
     /// Example: upright check crates/upright/presets/default.toml
     Check(CheckArgs),
-    /// Run a full grid over scenario keys; one CSV row per case.
+    /// Run a full grid over scenario keys; one CSV row per case (on the built-in
+    /// default scenario without a file).
     ///
     /// Example: upright sweep crates/upright/presets/default.toml --vary profile.peak_mps2=-1:-3:21 --vary controller.delay_s=0.08,0.1,0.15 --output sweep.csv --plot figs
     Sweep(SweepArgs),
-    /// Monte-Carlo passengers from the scenario's `[population]` (or the documented
-    /// defaults): per-case rows and the share who lose balance, by group.
+    /// Monte-Carlo passengers from the scenario's `[population]` table (or the
+    /// documented defaults; the built-in default scenario without a file): per-case
+    /// rows and the share who lose balance, by group.
     ///
     /// Example: upright population crates/upright/presets/default.toml --n 100000 --seed 1 --output people.csv
     Population(PopulationArgs),
     /// The safe operating envelope: for each jerk, the largest peak braking and
     /// acceleration (facing forward and backward) that keeps balance.
-    /// The scenario's profile must be a trapezoid or a preset pulse.
+    /// The scenario's profile must be a trapezoid or a preset pulse (the built-in
+    /// default scenario without a file).
     ///
     /// Example: upright envelope crates/upright/presets/default.toml --jerk 1:12:12 --population 0.95 --group female-60+ --plot figs
     Envelope(EnvelopeArgs),
     /// The lean-and-release test (Robinovitch et al. 2002): the largest forward lean
     /// a released passenger recovers from with the ankles alone, and the torque's
-    /// onset, peak and rate there.
+    /// onset, peak and rate there. Without a file, the built-in `lean-release`
+    /// preset; a file without a held start (`initial.ankle_torque_nm`) has its
+    /// `[model]` run in that preset.
     ///
     /// Example: upright release --set passenger.preset=female-50th --json
     Release(ReleaseArgs),
@@ -73,9 +79,8 @@ pub struct SetArgs {
 /// The scenario a command starts from: an optional file and overrides of its keys.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct ScenarioArgs {
-    /// Scenario file (TOML). Without one, the command's built-in scenario: the
-    /// default scenario (crates/upright/presets/default.toml), or for `release` the
-    /// `lean-release` preset.
+    /// Scenario file (TOML). Without one, the command's built-in scenario (its
+    /// description says which; usually crates/upright/presets/default.toml).
     #[arg(id = "scenario", value_name = "SCENARIO")]
     pub file: Option<PathBuf>,
     #[command(flatten)]
@@ -157,7 +162,7 @@ pub struct SweepArgs {
     pub yes: bool,
     /// Benchmark mode: run the cases of a Python-peer case file (bench/peers/README.md)
     /// instead of a grid, and write the peers' result format. Example: --cases /tmp/cases.csv
-    #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["vary", "scenario"])]
+    #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["vary", "scenario", "set"])]
     pub cases: Option<PathBuf>,
     /// With --cases: use this integration step instead of the file's time_step_s. Example: --time-step 0.005
     #[arg(long, value_name = "S", requires = "cases")]

@@ -317,6 +317,8 @@ fn ctrl_c_stops_a_population_inside_a_case() {
     assert!(lines.len() < 5, "{csv}");
     for (i, l) in lines[1..].iter().enumerate() {
         assert!(l.starts_with(&format!("{i},")), "{csv}");
+        // A case the signal cut has no row: never an `invalid` one.
+        assert!(!l.contains(",invalid,"), "{csv}");
     }
     assert!(
         names(dir.path()).iter().all(|n| !n.contains("upright-tmp")),

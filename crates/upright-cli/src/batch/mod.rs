@@ -4,7 +4,7 @@
 //!
 //! Output: with `--output FILE` the rows are written to a temporary file beside it
 //! and renamed over it at the end (crate::output::atomic), so FILE is never half-written:
-//! after Ctrl-C the run stops after the case in flight and FILE holds a valid CSV
+//! after Ctrl-C the cases in flight stop inside their runs and FILE holds a valid CSV
 //! with every row up to there (a prefix of the full output); on an error an
 //! existing FILE is left untouched. On stdout, rows are written a chunk at a time
 //! and only whole lines are written. Memory stays flat: one chunk of formatted rows

@@ -150,8 +150,10 @@ pub fn run(args: &PopulationArgs) -> CliResult {
         write_atomic(path, summary_csv(&lines).as_bytes())
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    // Built only when written: it holds the resolved scenario, every sample of a log.
-    if args.run.output.is_some() {
+    // Built only when written (not for a pipe or /dev/stdout, which get no sidecar):
+    // it holds the resolved scenario, every sample of a log.
+    let sidecar = args.run.output.as_deref();
+    if sidecar.is_some_and(|p| !crate::output::atomic::is_special(p)) {
         crate::output::provenance::write_meta(
             args.run.output.as_deref(),
             &crate::output::provenance::meta(

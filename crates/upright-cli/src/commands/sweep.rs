@@ -3,7 +3,7 @@
 //!
 //! Output: with `--output FILE` the rows are written to a temporary file beside it
 //! and renamed over it at the end (crate::output::atomic), so FILE is never half-written:
-//! after Ctrl-C the run stops after the chunk in flight and FILE holds a valid CSV
+//! after Ctrl-C the cases in flight stop inside their runs and FILE holds a valid CSV
 //! with every row up to there (a prefix of the full output); on an error an
 //! existing FILE is left untouched. On stdout, rows are written a chunk at a time
 //! and only whole lines are written. Memory stays flat: one chunk of formatted rows
@@ -22,7 +22,7 @@ use crate::plot;
 use anyhow::Context;
 use std::path::Path;
 use toml::Value;
-use upright::batch::{run_case, Axis, Sweep};
+use upright::batch::{run_case_with, Axis, Sweep};
 use upright::files::read_peer_cases;
 use upright::Workspace;
 
@@ -113,8 +113,10 @@ pub fn run(args: &SweepArgs) -> CliResult {
         .iter()
         .map(|a| serde_json::json!({ "key": a.key, "values": a.values }))
         .collect();
-    // Built only when written: it holds the resolved scenario, every sample of a log.
-    if args.run.output.is_some() {
+    // Built only when written (not for a pipe or /dev/stdout, which get no sidecar):
+    // it holds the resolved scenario, every sample of a log.
+    let sidecar = args.run.output.as_deref();
+    if sidecar.is_some_and(|p| !crate::output::atomic::is_special(p)) {
         crate::output::provenance::write_meta(
             args.run.output.as_deref(),
             &crate::output::provenance::meta(
@@ -157,7 +159,7 @@ fn run_peer_cases(args: &SweepArgs, cases: &Path, pool: &rayon::ThreadPool) -> C
         "case,foot_off_s,criterion,direction\n",
         "cases",
         |ws: &mut Workspace, i| {
-            let r = run_case(ws, &scenarios[i as usize]);
+            let r = run_case_with(ws, &scenarios[i as usize], Some(signals::stop_flag()))?;
             let line = match &r {
                 Ok(c) => match c.outcome.parts() {
                     (Some(time_s), crit, dir) => format!(

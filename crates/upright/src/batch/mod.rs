@@ -29,5 +29,6 @@ pub use population::{
 pub use release::{lean_release, recovers, static_lean_limit_rad, ReleaseError, ReleaseReport};
 pub use sweep::{
     expand_profile_preset, grid_value, parse_range, run_case, run_case_with, run_chunked,
-    run_chunked_in, Axis, CaseError, CaseResult, Sweep, CHUNK_CASES, LARGE_SWEEP_CASES,
+    run_chunked_in, Axis, CaseError, CaseResult, Sweep, CASE_OPTIONS, CHUNK_CASES,
+    LARGE_SWEEP_CASES,
 };
