@@ -26,7 +26,10 @@ pub use population::{
     case_rng, wilson, Dist, Group, GroupSummary, Person, Population, Summary, QUANTILES,
     QUANTILE_BIN_S, Z_95,
 };
-pub use release::{lean_release, recovers, static_lean_limit_rad, ReleaseError, ReleaseReport};
+pub use release::{
+    lean_release, recovers, static_lean_limit_rad, ReleaseError, ReleaseReport,
+    TORQUE_ONSET_THRESHOLD_NM,
+};
 pub use sweep::{
     expand_profile_preset, grid_value, parse_range, run_case, run_case_with, run_chunked,
     run_chunked_in, Axis, CaseError, CaseResult, Sweep, CASE_OPTIONS, CHUNK_CASES,

@@ -24,6 +24,7 @@ pub use outcome::{
 };
 pub use simulation::{
     simulate, simulate_in, simulate_with, RunHooks, RunOptions, StopRule, Workspace,
+    CANCEL_CHECK_STEPS,
 };
 pub use trajectory::{
     Thinned, Trajectory, TrajectorySink, STIFFNESS_MIN_THETA_RAD, TRAJECTORY_COLUMNS,

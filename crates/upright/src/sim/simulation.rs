@@ -104,7 +104,7 @@ struct State {
 /// every breakpoint (profile corners and jumps, controller onset and their delayed
 /// copies) falls on a step end. After each step every enabled criterion's signals
 /// are checked; a sign change is located inside the step on the Hermite dense
-/// output to [`CROSSING_TOLERANCE_S`]. Memory does not grow with the run: the delay
+/// output to [`CROSSING_TOLERANCE_S`](crate::sim::CROSSING_TOLERANCE_S). Memory does not grow with the run: the delay
 /// line forgets what no delayed query reaches, and rows go to the sink (only
 /// [`RunOptions::record_trajectory`] keeps them all).
 pub fn simulate_with(
