@@ -223,17 +223,6 @@ fn fast_setter(
     axes: &[Axis],
     values: &[Value],
 ) -> Option<Setter> {
-    // The resolver lays an explicit per-direction strength, from the file or from
-    // another axis, over `max_torque_nm`; setting both limits would undo that.
-    const PER_DIRECTION: [&str; 2] = ["max_plantarflexion_nm", "max_dorsiflexion_nm"];
-    let ankle = table.get("ankle").and_then(Value::as_table);
-    let per_direction = PER_DIRECTION.iter().any(|k| {
-        ankle.is_some_and(|a| a.contains_key(*k))
-            || axes.iter().any(|a| a.key == format!("ankle.{k}"))
-    });
-    if key == "ankle.max_torque_nm" && per_direction {
-        return None;
-    }
     let profile_kind = match base.profile {
         Profile::Trapezoid(_) => "trapezoid",
         Profile::Step(_) => "step",
@@ -250,6 +239,20 @@ fn fast_setter(
     } else {
         controller_kind
     })) {
+        return None;
+    }
+    let given = |name: &str| {
+        let (section, leaf) = name.split_once('.').unwrap_or(("", name));
+        let in_file = match section {
+            "" => table.contains_key(leaf),
+            _ => table
+                .get(section)
+                .and_then(Value::as_table)
+                .is_some_and(|t| t.contains_key(leaf)),
+        };
+        in_file || axes.iter().any(|a| a.key == name)
+    };
+    if k.yields_to.iter().any(|other| given(other)) {
         return None;
     }
     let setter = k.setter?;

@@ -172,6 +172,10 @@ pub struct Key {
     pub example: &'static str,
     /// The typed setter sweeps use, where a resolved scenario takes the value as is.
     pub setter: Option<Setter>,
+    /// Keys the loader lays over this one when both are given (the setter alone
+    /// would undo them): with any of them in the file or varied too, a sweep
+    /// resolves the table instead of using the setter.
+    pub yields_to: &'static [&'static str],
 }
 
 impl Key {
@@ -231,6 +235,7 @@ const fn key(name: &'static str, ty: Type) -> Key {
         help: "",
         example: "",
         setter: None,
+        yields_to: &[],
     }
 }
 
@@ -415,9 +420,10 @@ pub static KEYS: &[Key] = &[
     Key {
         unit: "N·m",
         range: POSITIVE,
-        help: "sets both strength limits at once",
+        help: "sets both strength limits at once; a per-direction limit given too wins",
         default: "none (the two limits below)",
         example: "200.0",
+        yields_to: &["ankle.max_plantarflexion_nm", "ankle.max_dorsiflexion_nm"],
         setter: Some(Setter::Number(|s, x| {
             s.ankle.max_plantarflexion_nm = Some(x);
             s.ankle.max_dorsiflexion_nm = Some(x);
