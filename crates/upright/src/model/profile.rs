@@ -170,17 +170,32 @@ impl Profile {
 
     /// Times where the profile has a corner or a jump, ascending.
     pub fn breakpoints(&self) -> Vec<f64> {
+        let mut out = Vec::new();
+        self.breakpoints_into(&mut out);
+        out
+    }
+
+    /// [`Profile::breakpoints`], appended to `out` (no allocation once `out` has
+    /// room).
+    pub fn breakpoints_into(&self, out: &mut Vec<f64>) {
         match self {
             Profile::Trapezoid(p) => {
-                let mut c = p.corners().to_vec();
-                c.dedup();
-                c
+                // As `Vec::dedup`: consecutive equal corners once.
+                let mut prev: Option<f64> = None;
+                for c in p.corners() {
+                    if prev != Some(c) {
+                        out.push(c);
+                    }
+                    prev = Some(c);
+                }
             }
-            Profile::Step(p) => match p.duration_s {
-                Some(d) => vec![p.onset_s, p.onset_s + d],
-                None => vec![p.onset_s],
-            },
-            Profile::Samples(p) => p.time_s.clone(),
+            Profile::Step(p) => {
+                out.push(p.onset_s);
+                if let Some(d) = p.duration_s {
+                    out.push(p.onset_s + d);
+                }
+            }
+            Profile::Samples(p) => out.extend_from_slice(&p.time_s),
         }
     }
 

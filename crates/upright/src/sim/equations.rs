@@ -253,22 +253,27 @@ impl<'a> Model<'a> {
     /// (0, duration): the profile's breakpoints and the controller onset, and with a
     /// feedback delay d also those plus d and plus 2d (where the jump reappears, one
     /// derivative smoother each time). Steps end exactly on them.
-    pub fn breakpoints(&self, s: &Scenario) -> Vec<f64> {
-        let mut base = s.profile.breakpoints();
+    /// They go into `all` (cleared first; no allocation once it has room).
+    pub fn breakpoints_into(&self, s: &Scenario, all: &mut Vec<f64>) {
+        all.clear();
+        s.profile.breakpoints_into(all);
         if self.plant.onset_s.is_finite() {
-            base.push(self.plant.onset_s);
+            all.push(self.plant.onset_s);
         }
         let d = s.controller.delay_s();
-        let mut all = base.clone();
         if d > 0.0 {
-            all.extend(base.iter().map(|b| b + d));
-            all.extend(base.iter().map(|b| b + 2.0 * d));
+            let n = all.len();
+            for i in 0..n {
+                all.push(all[i] + d);
+            }
+            for i in 0..n {
+                all.push(all[i] + 2.0 * d);
+            }
         }
         let merge = merge_tolerance_s(s.time_step_s);
         all.retain(|&b| b > merge && b < s.duration_s - merge);
         all.sort_by(f64::total_cmp);
         all.dedup_by(|b, a| *b - *a <= merge);
-        all
     }
 }
 

@@ -120,8 +120,11 @@ pub struct FootOffAt {
 #[derive(Debug, Clone)]
 pub struct Watch<'c> {
     enabled: &'c [Criterion],
-    /// (forward, backward) signals at the current time, per enabled criterion.
-    signals: [(f64, f64); 4],
+    /// (forward, backward) signals per enabled criterion, double-buffered:
+    /// `signals[cur]` at the current time; a step writes the other and flips `cur`
+    /// (no copy per step).
+    signals: [[(f64, f64); 4]; 2],
+    cur: usize,
     crossings: [Option<Crossing>; 4],
     crossed: usize,
     foot_off: Option<FootOff>,
@@ -143,7 +146,8 @@ impl<'c> Watch<'c> {
     ) -> Self {
         let mut w = Watch {
             enabled,
-            signals: [(0.0, 0.0); 4],
+            signals: [[(0.0, 0.0); 4]; 2],
+            cur: 0,
             crossings: [None; 4],
             crossed: 0,
             foot_off: None,
@@ -193,7 +197,7 @@ impl<'c> Watch<'c> {
     pub fn restart_at(&mut self, model: &Model, t: f64, theta: f64, o: &Observation) {
         for (k, &c) in self.enabled.iter().enumerate() {
             let g = model.signals(c, theta, o);
-            self.signals[k] = g;
+            self.signals[self.cur][k] = g;
             if self.crossings[c.index()].is_none() {
                 if let Some((_, direction)) = pair_crossing(t, g, t, g, |_| g) {
                     self.fire(c, t, direction);
@@ -222,14 +226,14 @@ impl<'c> Watch<'c> {
         let (t0, t1) = (step.start.t, step.end.t);
         let n = self.enabled.len();
         // Fast path: no signal of a criterion still to fire reached zero.
-        let mut ends = [(0.0, 0.0); 4];
+        let (cur, next) = (self.cur, 1 - self.cur);
         let mut fired = false;
         #[allow(clippy::needless_range_loop)] // (the iterator form is 1 % slower)
         for k in 0..n {
             let c = self.enabled[k];
             let g1 = model.signals(c, step.end.theta, left);
             fired |= (g1.0 >= 0.0 || g1.1 >= 0.0) && self.crossings[c.index()].is_none();
-            ends[k] = g1;
+            self.signals[next][k] = g1;
         }
         let mut found: Option<FootOffAt> = None;
         if fired {
@@ -237,11 +241,12 @@ impl<'c> Watch<'c> {
                 if self.crossings[c.index()].is_some() {
                     continue;
                 }
-                let hit = pair_crossing(t0, self.signals[k], t1, ends[k], |tau| {
-                    let (th, om, x) = step.at(tau);
-                    let o = model.observe(tau, Side::Right, th, om, &x, history);
-                    model.signals(c, th, &o)
-                });
+                let hit =
+                    pair_crossing(t0, self.signals[cur][k], t1, self.signals[next][k], |tau| {
+                        let (th, om, x) = step.at(tau);
+                        let o = model.observe(tau, Side::Right, th, om, &x, history);
+                        model.signals(c, th, &o)
+                    });
                 let Some((tc, direction)) = hit else { continue };
                 self.fire(c, tc, direction);
                 if self.foot_off.is_none() && found.as_ref().is_none_or(|f| tc < f.foot_off.time_s)
@@ -263,7 +268,9 @@ impl<'c> Watch<'c> {
                 }
             }
         }
-        self.signals[..n].copy_from_slice(&ends[..n]);
+        // The step's end is now the current time (a copy of `[..n]`, with a runtime
+        // `n`, was a libc `memmove` call every step).
+        self.cur = next;
         if fired {
             if let Some(f) = &found {
                 self.foot_off = Some(f.foot_off);

@@ -68,6 +68,8 @@ pub const CANCEL_CHECK_STEPS: u64 = 1024;
 pub struct Workspace {
     history: History,
     trajectory: Trajectory,
+    /// The step schedule's breakpoints.
+    breakpoints: Vec<f64>,
 }
 
 /// Runs a scenario with fresh buffers. See [`simulate_in`].
@@ -115,11 +117,13 @@ pub fn simulate_with(
 ) -> Result<SimulationResult, SimulationError> {
     s.validate()?;
     let model = Model::new(s);
-    let mut schedule = Schedule::new(&model, s);
     let Workspace {
         history,
         trajectory,
+        breakpoints,
     } = ws;
+    model.breakpoints_into(s, breakpoints);
+    let mut schedule = Schedule::new(breakpoints, s);
     let mut rows = Rows::new(
         options.record_trajectory.then_some(&mut *trajectory),
         hooks.rows,
@@ -259,8 +263,8 @@ fn start(model: &Model, s: &Scenario, history: &mut History) -> State {
 
 /// The step ends: the uniform grid n·dt, with steps shortened to end exactly on
 /// every breakpoint; the grid resumes afterwards (no accumulated rounding).
-struct Schedule {
-    breakpoints: Vec<f64>,
+struct Schedule<'w> {
+    breakpoints: &'w [f64],
     next_breakpoint: usize,
     grid: usize,
     dt: f64,
@@ -268,10 +272,11 @@ struct Schedule {
     merge: f64,
 }
 
-impl Schedule {
-    fn new(model: &Model, s: &Scenario) -> Schedule {
+impl<'w> Schedule<'w> {
+    /// The schedule of `s`, whose breakpoints ([`Model::breakpoints_into`]) are given.
+    fn new(breakpoints: &'w [f64], s: &Scenario) -> Schedule<'w> {
         Schedule {
-            breakpoints: model.breakpoints(s),
+            breakpoints,
             next_breakpoint: 0,
             grid: 0,
             dt: s.time_step_s,
