@@ -249,6 +249,19 @@ impl<'a> Model<'a> {
         ]
     }
 
+    /// Before this time \[s\] nothing in the equations depends on time: the profile
+    /// is 0 before it starts ([`crate::Profile::start_s`]) and the controller is off
+    /// before a positive onset (or on throughout from an onset at 0). Every change
+    /// at or after it is also a breakpoint, which [`crate::sim::simulation`] checks
+    /// separately; this bound covers the changes that fall within the merge
+    /// tolerance of 0 and were dropped from the breakpoints.
+    pub fn time_invariant_until_s(&self, s: &Scenario) -> f64 {
+        let profile = s.profile.start_s().unwrap_or(f64::INFINITY);
+        let onset = self.plant.onset_s;
+        let controller = if onset > 0.0 { onset } else { f64::INFINITY };
+        profile.min(controller)
+    }
+
     /// Times where the input or a delayed copy of it has a corner or a jump, in
     /// (0, duration): the profile's breakpoints and the controller onset, and with a
     /// feedback delay d also those plus d and plus 2d (where the jump reappears, one

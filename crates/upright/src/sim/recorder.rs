@@ -61,6 +61,12 @@ impl<'k, 's> Rows<'k, 's> {
         rows
     }
 
+    /// Whether no row goes anywhere.
+    #[inline]
+    pub fn off(&self) -> bool {
+        self.keep.is_none() && self.sink.is_none()
+    }
+
     /// Records the row at `t` in state (θ, ω) with the model's `o`; `Break` when the
     /// sink asks to stop.
     #[inline]

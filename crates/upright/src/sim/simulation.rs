@@ -70,6 +70,10 @@ pub struct Workspace {
     trajectory: Trajectory,
     /// The step schedule's breakpoints.
     breakpoints: Vec<f64>,
+    /// Step through a quiet start instead of skipping it (for tests that compare).
+    pub(crate) step_quiet_start: bool,
+    /// How many steps the last run skipped in its quiet start (for tests).
+    pub(crate) skipped_steps: u64,
 }
 
 /// Runs a scenario with fresh buffers. See [`simulate_in`].
@@ -121,7 +125,10 @@ pub fn simulate_with(
         history,
         trajectory,
         breakpoints,
+        step_quiet_start,
+        skipped_steps,
     } = ws;
+    *skipped_steps = 0;
     model.breakpoints_into(s, breakpoints);
     let mut schedule = Schedule::new(breakpoints, s);
     let mut rows = Rows::new(
@@ -129,6 +136,7 @@ pub fn simulate_with(
         hooks.rows,
     );
     let mut now = start(&model, s, history);
+    let rest = (!*step_quiet_start && !history.keep_all && rows.off()).then_some(now);
     let stopped = |t| Err(SimulationError::Cancelled { time_s: t });
     if rows
         .push(&model, now.t, now.theta, now.omega, &now.obs)
@@ -188,6 +196,13 @@ pub fn simulate_with(
         if let Some((r, t)) = fall(&model, &step, &now.obs, history) {
             (reason, fell_s) = (r, t);
             break;
+        }
+        if steps == 1 && watch.foot_off().is_none() && watch.stop().is_none() {
+            if let Some(rest) = &rest {
+                let quiet_s = model.time_invariant_until_s(s);
+                let n = skip_quiet_start(&mut schedule, history, rest, &mut now, quiet_s);
+                (steps, *skipped_steps) = (steps + n, n);
+            }
         }
     }
     let end = End {
@@ -305,6 +320,89 @@ impl<'w> Schedule<'w> {
     }
 }
 
+impl State {
+    /// Whether `self` is `start` one step later, to the bit, and at rest: θ, ω and
+    /// θ̈ are +0 (so every delay-line node is +0 and any delayed reading is +0), and
+    /// the internal state and the whole observation are unchanged.
+    fn stays_at_rest(&self, start: &State) -> bool {
+        let zero = |v: f64| v.to_bits() == 0;
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        let (a, b) = (&self.obs, &start.obs);
+        zero(start.theta)
+            && zero(start.omega)
+            && zero(b.alpha_radps2)
+            && zero(self.theta)
+            && zero(self.omega)
+            && (0..self.inner.len()).all(|i| same(self.inner[i], start.inner[i]))
+            && (0..a.inner_rate.len()).all(|i| same(a.inner_rate[i], b.inner_rate[i]))
+            && same(a.accel_mps2, b.accel_mps2)
+            && same(a.accel_body_mps2, b.accel_body_mps2)
+            && same(a.passive_nm, b.passive_nm)
+            && same(a.active_demand_nm, b.active_demand_nm)
+            && same(a.demand_nm, b.demand_nm)
+            && same(a.muscle_nm, b.muscle_nm)
+            && same(a.ankle_nm, b.ankle_nm)
+            && same(a.alpha_radps2, b.alpha_radps2)
+            && same(a.fz_n, b.fz_n)
+            && same(a.xcom_m, b.xcom_m)
+    }
+}
+
+impl Schedule<'_> {
+    /// Advances the schedule over the steps that end before `until_s` and before the
+    /// run's end, without integrating them; returns the last one's end and how many
+    /// there were (`None` if none).
+    fn skip_until(&mut self, until_s: f64) -> Option<(f64, u64)> {
+        let mut last = None;
+        let mut n = 0;
+        loop {
+            let saved = (self.grid, self.next_breakpoint);
+            let (t1, _) = self.next();
+            if !(t1 < until_s && t1 < self.duration) {
+                (self.grid, self.next_breakpoint) = saved;
+                return last.map(|t| (t, n));
+            }
+            last = Some(t1);
+            n += 1;
+        }
+    }
+}
+
+/// The quiet start, skipped: after a first step (nothing fired) that left the state
+/// exactly at rest ([`State::stays_at_rest`]), every further step before `quiet_s`
+/// ([`Model::time_invariant_until_s`]) would repeat it to the bit, breakpoint steps
+/// included: a step's inputs are its start state (the same), its length (which
+/// multiplies zero rates only) and delayed readings of +0 nodes (+0), and at a
+/// breakpoint the right limit equals the left one. So the schedule jumps to the
+/// last such step's end, the state stays, and the delay line gets the node there
+/// that the steps would have written (the nodes in between are +0 like their
+/// neighbours, so every delayed reading between them is +0 either way). Returns
+/// the number of steps skipped.
+fn skip_quiet_start(
+    schedule: &mut Schedule,
+    history: &mut History,
+    rest: &State,
+    now: &mut State,
+    quiet_s: f64,
+) -> u64 {
+    if !now.stays_at_rest(rest) {
+        return 0;
+    }
+    let Some((t, n)) = schedule.skip_until(quiet_s) else {
+        return 0;
+    };
+    now.t = t;
+    history.push(Node {
+        t,
+        theta: now.theta,
+        omega: now.omega,
+        alpha_left: now.obs.alpha_radps2,
+        alpha_right: now.obs.alpha_radps2,
+        inv_h: 0.0,
+    });
+    n
+}
+
 /// One step's dense output: its two ends (as delay-line nodes) and the internal
 /// state and its rate at both. Between the ends θ and ω are the delay line's cubic
 /// Hermite, and so is the internal state: events are located on it.
@@ -404,6 +502,142 @@ fn advance(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::controller::{Controller, ReportController};
+    use crate::model::passenger::Facing;
+    use crate::model::profile::{Profile, Samples, Step, Trapezoid};
+
+    /// A small deterministic generator (no dependency for one test).
+    struct Lcg(u64);
+    impl Lcg {
+        fn u(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// A random valid scenario around the reference cases: every controller kind,
+    /// profile kind, onsets at 0 and later (also −0.0 accelerations), delays, steps,
+    /// facings, lean-and-release starts, both stop rules.
+    fn random_scenario(r: &mut Lcg, i: usize) -> (Scenario, RunOptions) {
+        use crate::sim::reference;
+        let mut s = match i % 8 {
+            0 => reference::delayed_pd_braking(),
+            1 => reference::delayed_pd_balanced(),
+            2 => reference::calibrated_balanced(),
+            3 => reference::clamped_braking(),
+            4 => reference::steady_lean().0,
+            5 => reference::free_oscillation().0,
+            6 => reference::large_oscillation(),
+            _ => reference::passive_fall().0,
+        };
+        if r.u() < 0.85 {
+            let onset = if r.u() < 0.2 { 0.0 } else { r.u() * 1.5 };
+            let peak = match r.u() {
+                u if u < 0.05 => -0.0,
+                u if u < 0.8 => -(0.1 + 3.0 * r.u()),
+                _ => 0.1 + 3.0 * r.u(),
+            };
+            s.profile = match r.u() {
+                u if u < 0.6 => Profile::Trapezoid(Trapezoid {
+                    onset_s: onset,
+                    jerk_mps3: 1.0 + 9.0 * r.u(),
+                    peak_mps2: peak,
+                    hold_s: 2.0 * r.u(),
+                }),
+                u if u < 0.85 => Profile::Step(Step {
+                    onset_s: onset,
+                    accel_mps2: peak,
+                    duration_s: (r.u() < 0.5).then(|| 0.05 + r.u()),
+                }),
+                _ => Profile::Samples(Samples {
+                    time_s: vec![onset, onset + 0.2, onset + 0.5 + r.u(), onset + 2.0],
+                    accel_mps2: vec![if r.u() < 0.5 { 0.0 } else { -0.0 }, 0.0, peak, 0.0],
+                }),
+            };
+        }
+        if r.u() < 0.1 {
+            s.controller = Controller::Report(ReportController::default());
+        } else if r.u() < 0.05 {
+            s.controller = Controller::None;
+        }
+        if let Controller::DelayedPd(pd) = &mut s.controller {
+            if r.u() < 0.5 {
+                pd.onset_s = if r.u() < 0.3 { 0.0 } else { r.u() };
+            }
+            if r.u() < 0.3 {
+                pd.delay_s = s.time_step_s * (1.0 + 20.0 * r.u());
+            }
+            if r.u() < 0.2 {
+                pd.accel_gain_nms2_per_rad = 5.0 * r.u();
+            }
+        }
+        if r.u() < 0.1 {
+            s.initial.theta_rad = 0.02 * (r.u() - 0.5);
+        }
+        if r.u() < 0.3 {
+            s.passenger.facing = Facing::Backward;
+        }
+        if r.u() < 0.3 {
+            s.duration_s = 0.2 + 5.0 * r.u();
+        }
+        if r.u() < 0.2 {
+            s.time_step_s *= 0.2 + 0.8 * r.u();
+        }
+        let options = RunOptions {
+            record_trajectory: false,
+            stop: if r.u() < 0.5 {
+                StopRule::FootOff
+            } else {
+                StopRule::AllCriteria
+            },
+        };
+        (s, options)
+    }
+
+    /// Skipping the quiet start changes nothing, to the bit: the results of many
+    /// random scenarios (their `Debug` form, which tells −0.0 from 0.0) are the same
+    /// as those of the same runs stepping through it, and most runs did skip.
+    #[test]
+    fn skipping_the_quiet_start_is_exact() {
+        let mut r = Lcg(20261216);
+        let (mut skipping, mut stepping) = (Workspace::default(), Workspace::default());
+        stepping.step_quiet_start = true;
+        let (mut runs, mut skipped) = (0, 0);
+        for i in 0..3000 {
+            let (s, options) = random_scenario(&mut r, i);
+            if s.validate().is_err() {
+                continue;
+            }
+            let a = simulate_in(&mut skipping, &s, &options);
+            let b = simulate_in(&mut stepping, &s, &options);
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "case {i}: {s:?}");
+            assert_eq!(stepping.skipped_steps, 0);
+            runs += 1;
+            skipped += usize::from(skipping.skipped_steps > 0);
+        }
+        assert!(runs > 2500, "{runs} valid runs");
+        assert!(skipped > runs / 3, "{skipped} of {runs} runs skipped");
+    }
+
+    /// The reference cases that start at rest skip their quiet start up to the
+    /// step that reaches the pulse's onset.
+    #[test]
+    fn the_reference_cases_skip_to_the_onset() {
+        let mut ws = Workspace::default();
+        let s = crate::sim::reference::delayed_pd_balanced();
+        simulate_in(&mut ws, &s, &RunOptions::default()).unwrap();
+        // Onset 0.5 s, step 5 ms: steps 2..=99 skipped, the 100th ends on the onset.
+        assert_eq!(ws.skipped_steps, 98);
+        let traced = RunOptions {
+            record_trajectory: true,
+            ..RunOptions::default()
+        };
+        simulate_in(&mut ws, &s, &traced).unwrap();
+        assert_eq!(ws.skipped_steps, 0, "a run with rows steps every step");
+    }
 
     /// The delay line's memory is bounded by the delay, not by the run length, and
     /// forgetting never drops a node a delayed query reads: a 500 s run whose pulse
