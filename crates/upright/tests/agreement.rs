@@ -279,7 +279,8 @@ fn simulate_sweep_envelope_and_population_agree_on_every_key() {
 
         // A population case keeps the base's profile, criteria, timing and initial
         // state, and its own scenario reruns from its file to the same bits.
-        let population = upright::files::population_of_scenario(&loaded.table, &loaded.model).unwrap();
+        let population =
+            upright::files::population_of_scenario(&loaded.table, &loaded.model).unwrap();
         let case = population.draw(1, 0).scenario(s);
         let before = upright::files::population_of_scenario(&plain.table, &plain.model)
             .unwrap()

@@ -77,7 +77,10 @@ fn a_runaway_states_numbers_are_short() {
         omega_radps: -3.7e-320,
     };
     let text = e.to_string();
-    assert!(text.contains("t = 1.25 s") && text.contains("1e300"), "{text}");
+    assert!(
+        text.contains("t = 1.25 s") && text.contains("1e300"),
+        "{text}"
+    );
     assert!(text.contains("-3.7e-320"), "{text}");
     assert!(text.len() < 250, "{} chars: {text}", text.len());
 }
