@@ -327,24 +327,39 @@ impl State {
     fn stays_at_rest(&self, start: &State) -> bool {
         let zero = |v: f64| v.to_bits() == 0;
         let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
-        let (a, b) = (&self.obs, &start.obs);
+        let same3 = |a: &Inner, b: &Inner| (0..a.len()).all(|i| same(a[i], b[i]));
+        // Every field, by name: a new one does not compile until it is compared.
+        let Observation {
+            accel_mps2,
+            accel_body_mps2,
+            passive_nm,
+            active_demand_nm,
+            demand_nm,
+            muscle_nm,
+            ankle_nm,
+            alpha_radps2,
+            fz_n,
+            xcom_m,
+            inner_rate,
+        } = self.obs;
+        let b = &start.obs;
         zero(start.theta)
             && zero(start.omega)
             && zero(b.alpha_radps2)
             && zero(self.theta)
             && zero(self.omega)
-            && (0..self.inner.len()).all(|i| same(self.inner[i], start.inner[i]))
-            && (0..a.inner_rate.len()).all(|i| same(a.inner_rate[i], b.inner_rate[i]))
-            && same(a.accel_mps2, b.accel_mps2)
-            && same(a.accel_body_mps2, b.accel_body_mps2)
-            && same(a.passive_nm, b.passive_nm)
-            && same(a.active_demand_nm, b.active_demand_nm)
-            && same(a.demand_nm, b.demand_nm)
-            && same(a.muscle_nm, b.muscle_nm)
-            && same(a.ankle_nm, b.ankle_nm)
-            && same(a.alpha_radps2, b.alpha_radps2)
-            && same(a.fz_n, b.fz_n)
-            && same(a.xcom_m, b.xcom_m)
+            && same3(&self.inner, &start.inner)
+            && same3(&inner_rate, &b.inner_rate)
+            && same(accel_mps2, b.accel_mps2)
+            && same(accel_body_mps2, b.accel_body_mps2)
+            && same(passive_nm, b.passive_nm)
+            && same(active_demand_nm, b.active_demand_nm)
+            && same(demand_nm, b.demand_nm)
+            && same(muscle_nm, b.muscle_nm)
+            && same(ankle_nm, b.ankle_nm)
+            && same(alpha_radps2, b.alpha_radps2)
+            && same(fz_n, b.fz_n)
+            && same(xcom_m, b.xcom_m)
     }
 }
 
