@@ -130,7 +130,11 @@ def test_the_gil_is_released_during_a_batch():
     done = threading.Event()
 
     def batch():
-        upright.population(n=4000, seed=1, threads=1)
+        # Balanced 20 s cases (4,000 steps each, none skipped after the onset): the
+        # batch lasts well over 0.1 s however fast the engine gets at falls.
+        upright.population(
+            n=1000, seed=1, threads=1, duration_s=20.0, profile__peak_mps2=-0.1
+        )
         done.set()
 
     t = threading.Thread(target=batch)
