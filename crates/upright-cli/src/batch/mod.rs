@@ -175,9 +175,6 @@ pub(crate) fn exit_if_interrupted(s: &Streamed, n: u64, output: Option<&Path>) -
     Ok(())
 }
 
-/// The outcome columns of every sweep-like row (upright::batch::OUTCOME_COLUMNS).
-pub(crate) use upright::batch::OUTCOME_HEADER as OUTCOME_COLUMNS;
-
 /// The outcome columns of one case (no leading comma, no newline).
 pub(crate) fn outcome_fields(r: &Result<CaseResult, CaseError>) -> String {
     match r {

@@ -4,9 +4,7 @@
 
 use crate::args::PopulationArgs;
 use crate::batch::signals;
-use crate::batch::{
-    exit_if_interrupted, load_base, outcome_fields, pool, stream_rows, Tally, OUTCOME_COLUMNS,
-};
+use crate::batch::{exit_if_interrupted, load_base, outcome_fields, pool, stream_rows, Tally};
 use crate::error::{CliError, CliResult};
 use crate::load::load_population;
 use crate::output::atomic::write_atomic;
@@ -105,7 +103,11 @@ pub fn run(args: &PopulationArgs) -> CliResult {
     }
     let base = &loaded.scenario;
     let names = population.group_names();
-    let header = format!("case,{},{OUTCOME_COLUMNS}\n", PERSON_COLUMNS.join(","));
+    let header = format!(
+        "case,{},{}\n",
+        PERSON_COLUMNS.join(","),
+        upright::batch::outcome_header()
+    );
     let mut summary = Summary::new(names.clone());
     let mut tally = Tally::default();
     let seed = args.seed;

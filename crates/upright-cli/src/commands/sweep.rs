@@ -13,7 +13,6 @@ use crate::args::SweepArgs;
 use crate::batch::signals;
 use crate::batch::{
     check_outputs, exit_if_interrupted, load_base, outcome_fields, pool, stream_rows, Tally,
-    OUTCOME_COLUMNS,
 };
 use crate::error::{CliError, CliResult};
 use crate::output::csv::field;
@@ -77,7 +76,7 @@ pub fn run(args: &SweepArgs) -> CliResult {
         header.push_str(&a.key);
     }
     header.push(',');
-    header.push_str(OUTCOME_COLUMNS);
+    header.push_str(&upright::batch::outcome_header());
     header.push('\n');
     let want_plot = args.run.plot.is_some();
     let mut foot_off: Vec<Option<f64>> = Vec::new();

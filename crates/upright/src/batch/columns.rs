@@ -27,24 +27,26 @@ pub const OUTCOME_COLUMNS: [&str; 16] = [
     "error",
 ];
 
-/// [`OUTCOME_COLUMNS`] as a CSV header fragment (no leading comma, no newline).
-pub const OUTCOME_HEADER: &str = "outcome,foot_off_s,criterion,direction,end_reason,\
-theta_min_rad,theta_max_rad,ankle_torque_min_nm,ankle_torque_max_nm,\
-torque_demand_min_nm,torque_demand_max_nm,cop_min_m,cop_max_m,xcom_min_m,xcom_max_m,error";
+/// `N` consecutive names of `list` from `start`: a named subset of a column list,
+/// so each column name is written once.
+const fn columns<const N: usize>(list: &[&'static str], start: usize) -> [&'static str; N] {
+    let mut out = [""; N];
+    let mut i = 0;
+    while i < N {
+        out[i] = list[start + i];
+        i += 1;
+    }
+    out
+}
 
-/// The numeric extremes among [`OUTCOME_COLUMNS`], in order: [`CaseResult::peak_values`].
-pub const PEAK_COLUMNS: [&str; 10] = [
-    "theta_min_rad",
-    "theta_max_rad",
-    "ankle_torque_min_nm",
-    "ankle_torque_max_nm",
-    "torque_demand_min_nm",
-    "torque_demand_max_nm",
-    "cop_min_m",
-    "cop_max_m",
-    "xcom_min_m",
-    "xcom_max_m",
-];
+/// The numeric extremes among [`OUTCOME_COLUMNS`] (`theta_min_rad` to `xcom_max_m`),
+/// in order: [`CaseResult::peak_values`].
+pub const PEAK_COLUMNS: [&str; 10] = columns(&OUTCOME_COLUMNS, 5);
+
+/// [`OUTCOME_COLUMNS`] as a CSV header fragment (no leading comma, no newline).
+pub fn outcome_header() -> String {
+    OUTCOME_COLUMNS.join(",")
+}
 
 /// The `outcome` of a case that could not be simulated.
 pub const INVALID_OUTCOME: &str = "invalid";
@@ -95,18 +97,9 @@ pub const PERSON_COLUMNS: [&str; 11] = [
     "heel_m",
 ];
 
-/// The numeric passenger columns: [`Person::row_values`].
-pub const PERSON_NUMBER_COLUMNS: [&str; 9] = [
-    "stature_m",
-    "mass_kg",
-    "max_plantarflexion_nm",
-    "max_dorsiflexion_nm",
-    "delay_s",
-    "gain_nm_per_rad",
-    "damping_nms_per_rad",
-    "toe_m",
-    "heel_m",
-];
+/// The numeric passenger columns (all but `group` and `facing`):
+/// [`Person::row_values`].
+pub const PERSON_NUMBER_COLUMNS: [&str; 9] = columns(&PERSON_COLUMNS, 2);
 
 impl Person {
     /// The values of [`PERSON_NUMBER_COLUMNS`] for this passenger, whose scenario is
@@ -137,7 +130,10 @@ mod tests {
 
     #[test]
     fn the_header_is_the_columns() {
-        assert_eq!(OUTCOME_HEADER, OUTCOME_COLUMNS.join(","));
+        assert_eq!(
+            outcome_header().split(',').collect::<Vec<_>>(),
+            OUTCOME_COLUMNS
+        );
         assert_eq!(PEAK_COLUMNS[..], OUTCOME_COLUMNS[5..15]);
         assert_eq!(PERSON_NUMBER_COLUMNS[..], PERSON_COLUMNS[2..]);
     }

@@ -15,7 +15,7 @@ pub use calibration::{
     Prediction, Role, Score, OUTCOME_MARGIN_SD,
 };
 pub use columns::{
-    INVALID_OUTCOME, OUTCOME_COLUMNS, OUTCOME_HEADER, PEAK_COLUMNS, PERSON_COLUMNS,
+    outcome_header, INVALID_OUTCOME, OUTCOME_COLUMNS, PEAK_COLUMNS, PERSON_COLUMNS,
     PERSON_NUMBER_COLUMNS,
 };
 pub use envelope::{
