@@ -105,6 +105,41 @@ fn each_bad_value_names_its_field() {
     }
 }
 
+/// A sampled profile's checks are made once and shared by its clones (a scan's
+/// thousand passengers share one event's log): a clone of a refused log is refused
+/// again with the same field, and a clone of a good one still runs.
+#[test]
+fn a_log_s_clones_share_its_verdict() {
+    let mut bad = reference::delayed_pd_braking();
+    bad.duration_s = 2.0;
+    bad.profile = Profile::Samples(Samples {
+        time_s: vec![0.0, 0.5, 0.5, 1.0].into(),
+        accel_mps2: vec![0.0, -1.0, -1.0, 0.0].into(),
+    });
+    for _ in 0..3 {
+        let e = refused(&bad.clone());
+        assert_eq!(e.field, "profile.time_s[2]", "{e}");
+    }
+    let mut good = bad.clone();
+    good.profile = Profile::Samples(Samples {
+        time_s: vec![0.0, 0.5, 0.75, 1.0].into(),
+        accel_mps2: vec![0.0, -1.0, -1.0, 0.0].into(),
+    });
+    for _ in 0..3 {
+        assert!(simulate(&good.clone(), &RunOptions::default()).is_ok());
+    }
+    // The values alone decide: the same times with a NaN acceleration are refused.
+    let Profile::Samples(g) = &good.profile else {
+        unreachable!()
+    };
+    let mut nan = good.clone();
+    nan.profile = Profile::Samples(Samples {
+        time_s: g.time_s.clone(),
+        accel_mps2: vec![0.0, f64::NAN, -1.0, 0.0].into(),
+    });
+    assert_eq!(refused(&nan).field, "profile.accel_mps2[1]");
+}
+
 /// A time step longer than the delay is refused with the largest step allowed.
 #[test]
 fn step_longer_than_the_delay_names_the_limit() {

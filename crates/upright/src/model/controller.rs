@@ -411,8 +411,9 @@ pub struct Sensed {
 impl Controller {
     /// The controller's law: the active torque τ_a \[N·m\] it delivers at `now`, in
     /// internal state `x`, and the rate of `x` (docs/model.md, M5, M8, M10, M11).
-    /// `history` supplies the delayed state.
-    #[inline]
+    /// `history` supplies the delayed state. Inlined: a planar step calls it eight
+    /// times, and the call passed its state through memory.
+    #[inline(always)]
     pub(crate) fn active_torque(
         &self,
         plant: &Plant,
@@ -454,7 +455,7 @@ impl Controller {
 impl DelayedPd {
     /// The law of [`Controller::active_torque`] for delayed PD: the reference posture
     /// (M10), the delayed command (M8) once `on`, and the activation (M11).
-    #[inline]
+    #[inline(always)]
     fn active_torque(
         &self,
         plant: &Plant,

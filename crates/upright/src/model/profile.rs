@@ -82,8 +82,25 @@ pub struct Step {
 /// [`Samples`] profile (a scenario per sweep case, per passenger) copies a pointer,
 /// not the log. Build it from a `Vec<f64>` (`vec![0.0, 1.0].into()`, no copy); read
 /// it as a `[f64]` slice.
-#[derive(Clone, Default, PartialEq)]
-pub struct Series(Arc<Vec<f64>>);
+#[derive(Clone, Default)]
+pub struct Series(Arc<Values>);
+
+/// A series' numbers and what validation found of them, found once for all the
+/// clones (a population scan validates one event's log a thousand times).
+#[derive(Default)]
+struct Values {
+    values: Vec<f64>,
+    checks: std::sync::OnceLock<Checks>,
+}
+
+/// Facts about a series' values.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Checks {
+    /// Every value is finite.
+    pub(crate) finite: bool,
+    /// Every value is finite and greater than the one before.
+    pub(crate) increasing: bool,
+}
 
 impl Series {
     /// Whether two series share their storage (not only equal values).
@@ -95,12 +112,25 @@ impl Series {
     pub(crate) fn downgrade(&self) -> WeakSeries {
         WeakSeries(Arc::downgrade(&self.0))
     }
+
+    /// Whether the values are finite, and strictly increasing; computed at the first
+    /// call, then shared by every clone.
+    pub(crate) fn checks(&self) -> Checks {
+        *self.0.checks.get_or_init(|| {
+            let v = &self.0.values;
+            let finite = v.iter().all(|x| x.is_finite());
+            Checks {
+                finite,
+                increasing: finite && v.windows(2).all(|w| w[0] < w[1]),
+            }
+        })
+    }
 }
 
 /// A [`Series`] that may have been dropped. It holds no values: the numbers are
 /// freed with the last [`Series`].
 #[derive(Debug, Clone)]
-pub(crate) struct WeakSeries(Weak<Vec<f64>>);
+pub(crate) struct WeakSeries(Weak<Values>);
 
 impl WeakSeries {
     /// The series, if a [`Series`] still holds it.
@@ -112,13 +142,22 @@ impl WeakSeries {
 impl std::ops::Deref for Series {
     type Target = [f64];
     fn deref(&self) -> &[f64] {
-        &self.0
+        &self.0.values
+    }
+}
+
+impl PartialEq for Series {
+    fn eq(&self, other: &Series) -> bool {
+        self.0.values == other.0.values
     }
 }
 
 impl From<Vec<f64>> for Series {
-    fn from(v: Vec<f64>) -> Series {
-        Series(Arc::new(v))
+    fn from(values: Vec<f64>) -> Series {
+        Series(Arc::new(Values {
+            values,
+            checks: std::sync::OnceLock::new(),
+        }))
     }
 }
 
@@ -132,37 +171,37 @@ impl<'a> IntoIterator for &'a Series {
     type Item = &'a f64;
     type IntoIter = std::slice::Iter<'a, f64>;
     fn into_iter(self) -> Self::IntoIter {
-        self.0.iter()
+        self.0.values.iter()
     }
 }
 
 impl std::fmt::Debug for Series {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_list().entries(self.0.iter()).finish()
+        f.debug_list().entries(self.0.values.iter()).finish()
     }
 }
 
 impl PartialEq<[f64]> for Series {
     fn eq(&self, other: &[f64]) -> bool {
-        self.0.as_slice() == other
+        self.0.values.as_slice() == other
     }
 }
 
 impl<const N: usize> PartialEq<[f64; N]> for Series {
     fn eq(&self, other: &[f64; N]) -> bool {
-        self.0.as_slice() == other
+        self.0.values.as_slice() == other
     }
 }
 
 impl PartialEq<Vec<f64>> for Series {
     fn eq(&self, other: &Vec<f64>) -> bool {
-        *self.0 == *other
+        self.0.values == *other
     }
 }
 
 impl Serialize for Series {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        self.0.as_slice().serialize(s)
+        self.0.values.as_slice().serialize(s)
     }
 }
 

@@ -505,7 +505,11 @@ impl Scenario {
                         "give at least two (time_s, accel_mps2) points, or use kind = \"step\"",
                     ));
                 }
-                // The keys are formatted only for a bad sample: a log has millions.
+                // Checked once per log (every clone shares the answer); the keys
+                // are formatted only for a bad sample: a log has millions.
+                if s.time_s.checks().increasing && s.accel_mps2.checks().finite {
+                    return Ok(());
+                }
                 for (i, (&t, &a)) in s.time_s.iter().zip(&s.accel_mps2).enumerate() {
                     if !t.is_finite() {
                         finite(&format!("{key}.time_s[{i}]"), t, FIX_TIME)?;

@@ -79,6 +79,11 @@ pub struct History {
     hint: usize,
     /// Keep every node (for tests that compare with forgetting).
     pub(crate) keep_all: bool,
+    /// The last [`History::at`] query's time (its bits) and reading, until the nodes
+    /// change. An RK4 step reads the delay line at its midpoint twice (stages 2
+    /// and 3) and at its end twice (stage 4 and the end's model): the repeats are
+    /// read here, the same bits without the search and the interpolation.
+    last_read: Option<(u64, (f64, f64))>,
 }
 
 impl History {
@@ -86,10 +91,12 @@ impl History {
     pub fn clear(&mut self) {
         self.nodes.clear();
         self.hint = 0;
+        self.last_read = None;
     }
 
     /// Appends a node; times must increase.
     pub fn push(&mut self, node: Node) {
+        self.last_read = None;
         if let Some(prev) = self.nodes.last_mut() {
             debug_assert!(prev.t < node.t);
             prev.inv_h = 1.0 / (node.t - prev.t);
@@ -108,6 +115,7 @@ impl History {
         // The first node that must stay: the last one at or before t.
         let keep = self.nodes.partition_point(|n| n.t <= t).saturating_sub(1);
         if keep >= FORGET_BATCH {
+            self.last_read = None;
             self.nodes.drain(..keep);
             self.hint = self.hint.saturating_sub(keep);
         }
@@ -115,6 +123,7 @@ impl History {
 
     /// The last node.
     pub fn last_mut(&mut self) -> &mut Node {
+        self.last_read = None;
         self.nodes
             .last_mut()
             .expect("history starts with the initial state")
@@ -166,10 +175,18 @@ impl History {
     /// last node's state.
     #[inline]
     pub fn at(&mut self, t: f64) -> (f64, f64) {
-        match self.reading(t) {
+        let bits = t.to_bits();
+        if let Some((b, read)) = self.last_read {
+            if b == bits {
+                return read;
+            }
+        }
+        let read = match self.reading(t) {
             Reading::Held(theta, omega) => (theta, omega),
             Reading::Between(a, b) => interpolate(a, b, t),
-        }
+        };
+        self.last_read = Some((bits, read));
+        read
     }
 
     /// What [`History::at`] reads at `t`: a node's state as it is, or the two
@@ -217,4 +234,59 @@ pub(crate) enum Reading<'h> {
     Held(f64, f64),
     /// Interpolated between these nodes.
     Between(&'h Node, &'h Node),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn node(t: f64, theta: f64) -> Node {
+        Node {
+            t,
+            theta,
+            omega: 1.0,
+            alpha_left: 0.5,
+            alpha_right: 0.5,
+            inv_h: 0.0,
+        }
+    }
+
+    /// The remembered last reading is only a shortcut: after every change of the
+    /// nodes (a push, the last node's limits set, a clear) a query at the same time
+    /// reads what a fresh delay line with those nodes reads.
+    #[test]
+    fn a_repeated_reading_follows_every_change_of_the_nodes() {
+        let fresh = |nodes: &[Node], t: f64| {
+            let mut h = History::default();
+            for &n in nodes {
+                h.push(n);
+            }
+            h.at(t)
+        };
+        let mut h = History::default();
+        let mut nodes = vec![node(0.0, 0.0), node(0.1, 0.2)];
+        for &n in &nodes {
+            h.push(n);
+        }
+        // Past the last node: held, then interpolated once a node follows.
+        let t = 0.15;
+        assert_eq!(h.at(t), fresh(&nodes, t));
+        assert_eq!(h.at(t), (0.2, 1.0));
+        nodes.push(node(0.2, 0.3));
+        h.push(nodes[2]);
+        assert_eq!(h.at(t), fresh(&nodes, t));
+        assert_ne!(h.at(t), (0.2, 1.0));
+        // The last node's right limit changes the segment after it (none yet) and
+        // its own held value stays; a reading inside the last segment uses its left
+        // limit.
+        let t = 0.19;
+        let before = h.at(t);
+        h.last_mut().alpha_left = -40.0;
+        nodes[2].alpha_left = -40.0;
+        assert_eq!(h.at(t), fresh(&nodes, t));
+        assert_ne!(h.at(t), before);
+        h.clear();
+        h.push(node(0.0, 7.0));
+        assert_eq!(h.at(t), (7.0, 1.0));
+    }
 }

@@ -76,7 +76,16 @@ pub struct PlanarModel<'a> {
     unload_m: f64,
     /// The outer edge of a foot, p_y where the body tips over it \[m\].
     edge_m: f64,
+    /// The last [`PlanarModel::floor`] query, (t's bits, side), and its value. A
+    /// step evaluates the model twice at its midpoint and twice at its end's left
+    /// limit; the repeats take the floor from here (a scan's floor is two sampled
+    /// channels: the search and the interpolation were 13 % of a population scan).
+    last_floor: std::cell::Cell<Option<((u64, Side), Floor)>>,
 }
+
+/// The floor acceleration in the passenger's frame (a_s, a_l) and the vehicle's
+/// two channels (a_x, a_y) \[m/s²\].
+type Floor = ((f64, f64), (f64, f64));
 
 impl<'a> PlanarModel<'a> {
     /// Precomputes the model of a (validated) planar scenario.
@@ -128,6 +137,7 @@ impl<'a> PlanarModel<'a> {
             cos_sin: (c, sn),
             unload_m: half,
             edge_m: half + 0.5 * s.ankle.foot_width_m,
+            last_floor: std::cell::Cell::new(None),
         }
     }
 
@@ -146,7 +156,21 @@ impl<'a> PlanarModel<'a> {
     /// The floor acceleration in the passenger's frame, (a_s forward, a_l left)
     /// \[m/s²\], and the vehicle's two channels (a_x, a_y) (eq. P1).
     #[inline]
-    fn floor(&self, t: f64, side: Side) -> ((f64, f64), (f64, f64)) {
+    fn floor(&self, t: f64, side: Side) -> Floor {
+        let key = (t.to_bits(), side);
+        if let Some((k, floor)) = self.last_floor.get() {
+            if k == key {
+                return floor;
+            }
+        }
+        let floor = self.floor_at(t, side);
+        self.last_floor.set(Some((key, floor)));
+        floor
+    }
+
+    /// [`PlanarModel::floor`], computed.
+    #[inline]
+    fn floor_at(&self, t: f64, side: Side) -> Floor {
         let (ax, ay) = match (&self.longitudinal, &self.lateral) {
             (CompiledProfile::Samples(x), Some(CompiledProfile::Samples(y)))
                 if self.shared_clock =>

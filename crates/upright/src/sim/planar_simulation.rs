@@ -367,8 +367,12 @@ fn fall(
     let half_pi = std::f64::consts::FRAC_PI_2;
     // The tilt of the body from the vertical: cos = cos θ·cos φ.
     let tilt = |th: f64, x: &PlanarInner| (th.cos() * x[PHI].cos()).acos();
-    let tilt1 = tilt(now.theta, &now.x);
-    if tilt1 >= half_pi {
+    // Short of 1.5 rad in both planes the tilt is short of 90° by far (cos θ·cos φ
+    // > 0.07² = 0.005): the test without its three libm calls (5 % of a
+    // population scan's instructions).
+    let upright = now.theta.abs() < 1.5 && now.x[PHI].abs() < 1.5;
+    let tilted = (!upright).then(|| tilt(now.theta, &now.x));
+    if let Some(tilt1) = tilted.filter(|&t| t >= half_pi) {
         let g0 = tilt(d.start.theta, &d.x0) - half_pi;
         let t = crossing(d.start.t, g0, d.end.t, tilt1 - half_pi, |tau| {
             let (th, _, x) = d.state_at(tau);
