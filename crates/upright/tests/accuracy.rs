@@ -106,26 +106,29 @@ fn report_controller_agrees_with_a_fine_reference() {
 }
 
 /// A 100 Hz log has a corner at every sample (linear interpolation of noisy
-/// values). Steps end on every sample and on its copy one delay later, and on the
-/// copy two delays later only when the law reads the delayed input itself (a lean
-/// reference or acceleration feedback; `Model::breakpoints_into`). The foot-off
+/// values). Steps end on every sample, and on its copies one and two delays later
+/// as far as the law needs them (`Controller::corner_copies`): both for a law that
+/// reads the delayed input itself (a lean reference or acceleration feedback), the
+/// first for delayed PD without activation dynamics, none with them. The foot-off
 /// time at the default 5 ms step is compared with a run at 0.1 ms, with a delay
 /// that puts the copies between samples. Measured errors (this policy / every copy
-/// / no +2d copies / no copies at all), from which the bounds are 3–5× the first:
+/// / +d copies only / no copies at all), from which the bounds are 3–5× the first:
 /// - quiet stance: 1.2e-10 / 1.2e-10 / 1.2e-10 / 1.6e-8 s;
 /// - lean reference, unfiltered: 2.8e-11 / 2.8e-11 / 3.2e-10 / 1.3e-6 s;
 /// - lean reference, filtered: 8.6e-13 / 8.6e-13 / 7.5e-13 / 2.9e-7 s;
-/// - calibrated (activation dynamics): 2.1e-9 / 3.8e-10 / 2.1e-9 / 9.5e-10 s;
+/// - calibrated (activation dynamics): 9.5e-10 / 3.8e-10 / 2.1e-9 / 9.5e-10 s.
+///   At other steps the copies do help (docs/validation.md), but a run without
+///   them at half the step costs the same and is as accurate or more, so this law
+///   gets none (`Controller::corner_copies`);
 /// - acceleration feedback: 7.0e-8 / 7.0e-8 / 4.1e-9 / 1.7e-7 s, limited by the
 ///   delayed θ̈, which the history interpolates linearly (second order), so this
 ///   case only guards the 1 ms requirement, with a bound 3,000× inside it. Its
 ///   +2d copies are kept (a corner reaches θ̈ at t + d undamped and comes back at
-///   t + 2d) though on this log they measured worse; so is the calibrated case's
-///   +2d-less rule (2.1e-9 s against 3.8e-10 s with every copy), 500,000× inside
-///   the requirement: neither case tells the copy rules apart.
+///   t + 2d) though on this log they measured worse.
 ///
 /// The first three catch the samples left unaligned, the +d copies dropped and the
-/// +2d copies dropped for the lean reference. (The convergence order itself does
+/// +2d copies dropped for the lean reference; the calibrated case catches its error
+/// growing 4× (a copy rule that made it worse). (The convergence order itself does
 /// not show cleanly: how a log's corners split the steps changes with the step.)
 #[test]
 fn a_sampled_log_is_integrated_accurately_with_the_delayed_copies_it_needs() {
@@ -180,7 +183,7 @@ fn a_sampled_log_is_integrated_accurately_with_the_delayed_copies_it_needs() {
         (
             "calibrated",
             with(HumanModel::calibrated(), &|_| {}, 1.0),
-            1e-8,
+            4e-9,
         ),
     ];
     for (name, s, bound_s) in cases {

@@ -276,14 +276,35 @@ impl Controller {
         }
     }
 
-    /// Whether the law reads the delayed input itself (the lean reference's a(t − d),
-    /// eq. M8/M10) or the delayed θ̈ (the acceleration feedback, M9), not only the
-    /// delayed θ and ω: a corner of a(t) then reaches the torque as a corner at
-    /// t + d, which reappears at t + 2d (docs/model.md, "Numerical method").
-    pub fn senses_delayed_input(&self) -> bool {
+    /// How many delayed copies of a sampled input's corner (t + d, t + 2d) the
+    /// steps also end on, beside the corner itself (docs/model.md, "Numerical
+    /// method"; the measurements are those of `tests/accuracy.rs`):
+    /// - 2 for a law that reads the delayed input itself (the lean reference's
+    ///   a(t − d), eq. M8/M10) or the delayed θ̈ (the acceleration feedback, M9): a
+    ///   corner of a(t) reaches the torque as a corner at t + d, and reappears at
+    ///   t + 2d;
+    /// - 1 for a law that feeds the delayed θ and ω straight into the torque
+    ///   (delayed PD without activation dynamics): without the copy a 100 Hz log
+    ///   is 1.6e-8 s off at 5 ms instead of 1.2e-10 s;
+    /// - 0 for delayed PD with activation dynamics (the calibrated default), which
+    ///   filters the delayed command twice before it becomes torque. The copies
+    ///   make such a run more accurate at a given step (on the validation log 10×
+    ///   at 1, 2 and 10 ms, not at 5 ms), but on a 100 Hz log they double the
+    ///   steps, and at equal cost half the step without them is as accurate or
+    ///   more: 6.9e-11 s at 1 ms against 8.0e-11 s at 2 ms with copies, 9.5e-10 s
+    ///   at 5 ms against 3.6e-9 s at 10 ms (docs/validation.md). Our choice, so
+    ///   the step alone sets the cost and the accuracy (a fleet scan runs 1.6×
+    ///   fewer instructions; docs/scan.md).
+    /// - 1 for the other laws (without a delay no copies are made).
+    pub fn corner_copies(&self) -> u8 {
         match self {
-            Controller::DelayedPd(pd) => pd.lean_weight != 0.0 || pd.accel_gain_nms2_per_rad != 0.0,
-            _ => false,
+            Controller::DelayedPd(pd)
+                if pd.lean_weight != 0.0 || pd.accel_gain_nms2_per_rad != 0.0 =>
+            {
+                2
+            }
+            Controller::DelayedPd(pd) if pd.activation.is_some() => 0,
+            _ => 1,
         }
     }
 }

@@ -55,12 +55,12 @@ impl Shifts {
         }
     }
 
-    /// Adds d (if d > 0), and 2d if `twice` (where a jump or corner of the input
-    /// reappears in the delayed feedback, one derivative smoother each time), each
-    /// once.
-    pub(crate) fn add(&mut self, d: f64, twice: bool) {
+    /// Adds the first `copies` (at most 2) of d and 2d, if d > 0 (where a jump or
+    /// corner of the input reappears in the delayed feedback, one derivative
+    /// smoother each time), each once.
+    pub(crate) fn add(&mut self, d: f64, copies: u8) {
         if d > 0.0 {
-            for x in [Some(d), twice.then_some(2.0 * d)].into_iter().flatten() {
+            for x in [d, 2.0 * d].into_iter().take(copies.into()) {
                 if !self.s[..self.n].iter().any(|y| y.to_bits() == x.to_bits()) {
                     self.s[self.n] = x;
                     self.n += 1;
@@ -261,7 +261,7 @@ mod tests {
                     1 => rng.random_range(0.0..0.3),
                     _ => 0.0,
                 };
-                shifts.add(d, rng.random_range(0..2) == 0);
+                shifts.add(d, rng.random_range(0..3));
             }
             let jumps: Vec<f64> = (0..rng.random_range(0..12))
                 .map(|_| match rng.random_range(0..4) {

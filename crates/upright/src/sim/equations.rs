@@ -275,9 +275,9 @@ impl<'a> Model<'a> {
     /// and corners of a trapezoid or step profile and the controller onset, each
     /// also plus d and plus 2d (where it reappears in the delayed feedback, one
     /// derivative smoother each time), go into `out` (its memory is reused); a
-    /// sampled profile's later samples (corners) are returned, to reappear plus d,
-    /// and plus 2d only when the law reads the delayed input itself
-    /// ([`Controller::senses_delayed_input`]; docs/model.md, "Numerical method").
+    /// sampled profile's later samples (corners) are returned, to reappear plus d
+    /// and plus 2d as far as the law needs ([`Controller::corner_copies`];
+    /// docs/model.md, "Numerical method").
     /// [`crate::sim::breakpoints::Merge`] merges them.
     pub(crate) fn breakpoints_into<'s>(
         &self,
@@ -292,10 +292,10 @@ impl<'a> Model<'a> {
         }
         let d = s.controller.delay_s();
         let mut copies = Shifts::default();
-        copies.add(d, true);
+        copies.add(d, 2);
         copies.push_copies(jumps);
         let mut shifts = Shifts::default();
-        shifts.add(d, s.controller.senses_delayed_input());
+        shifts.add(d, s.controller.corner_copies());
         Corners {
             lists: [s.profile.kinks(), &[]],
             shifts,

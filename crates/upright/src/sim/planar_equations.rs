@@ -376,12 +376,12 @@ impl<'a> PlanarModel<'a> {
         }
         let (d_s, d_f) = (s.controller.delay_s(), s.frontal.delay_s());
         let mut copies = Shifts::default();
-        copies.add(d_s, true);
-        copies.add(d_f, true);
+        copies.add(d_s, 2);
+        copies.add(d_f, 2);
         copies.push_copies(all);
         let mut shifts = Shifts::default();
-        shifts.add(d_s, self.controller_s.senses_delayed_input());
-        shifts.add(d_f, self.controller_f.senses_delayed_input());
+        shifts.add(d_s, self.controller_s.corner_copies());
+        shifts.add(d_f, self.controller_f.corner_copies());
         Corners {
             lists: [s.profile.kinks(), lateral.map_or(&[][..], |l| l.kinks())],
             shifts,
