@@ -331,6 +331,11 @@ pub struct ScanArgs {
     /// Departure from the running baseline that starts an event, in m/s². Example: --threshold 0.8
     #[arg(long, value_name = "M/S²", default_value_t = upright::batch::THRESHOLD_DEFAULT_MPS2)]
     pub threshold: f64,
+    /// Longest step between samples inside one segment, in s: a longer gap cuts the
+    /// log there (filters and baseline restart). Raise it for a log sampled more
+    /// slowly than every 0.5 s, e.g. 1 Hz GPS speed. Example: --max-gap 1.5
+    #[arg(long, value_name = "S", default_value_t = upright::batch::MAX_GAP_DEFAULT_S)]
+    pub max_gap: f64,
     /// Worker threads; default: all cores. Results do not depend on it. Example: --threads 2
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,

@@ -174,6 +174,68 @@ fn quiet_driving_has_no_event() {
     assert!(csv.starts_with("event,log,vehicle_id,"), "{csv}");
 }
 
+/// Two real driving traces (bench/fleet/real: the 1 Hz GPS speeds of two road
+/// vehicles shipped in NREL's FASTSim, differenced). At the default gap allowance
+/// (0.5 s) every sample follows a gap: the scan finds nothing and says why, with
+/// the fix. With `--max-gap 1.5` only the day log's five real gaps (35 s to 7.8 h)
+/// cut it, and every event lies inside its log's clock, carries its trip, and
+/// departs from its baseline by at least the threshold.
+#[test]
+fn real_traces_are_scanned_with_a_gap_allowance_above_their_sample_interval() {
+    let dir = tempfile::tempdir().unwrap();
+    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/fleet/real");
+    let (tsdc, cmap) = (
+        real.join("tsdc-trip-42648.csv"),
+        real.join("cmap-4116880-2007-04-23.csv"),
+    );
+    let out = dir.path().join("events.csv");
+    let err = stderr_of(
+        upright().arg("scan").arg(&tsdc).arg("--output").arg(&out),
+        0,
+    );
+    assert!(err.contains("300 gap(s) over 0.5 s"), "{err}");
+    assert!(
+        err.contains("warning:") && err.contains("--max-gap 1.5"),
+        "{err}"
+    );
+    assert_eq!(events(&out).len(), 0);
+    let err = stderr_of(
+        upright()
+            .arg("scan")
+            .args([&tsdc, &cmap])
+            .args(["--max-gap", "1.5", "--output"])
+            .arg(&out),
+        0,
+    );
+    assert!(
+        err.contains("7 segment(s) (5 gap(s) over 1.5 s") && !err.contains("warning:"),
+        "{err}"
+    );
+    let evs = events(&out);
+    assert!(evs.len() >= 20, "{} events: {err}", evs.len());
+    let span = |path: &Path| {
+        let text = std::fs::read_to_string(path).unwrap();
+        let t: Vec<f64> = text
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with("time_s"))
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect();
+        (t[0], t[t.len() - 1])
+    };
+    let (ts, cs) = (span(&tsdc), span(&cmap));
+    for e in &evs {
+        let (lo, hi) = if e["vehicle_id"] == "tsdc-42648" {
+            ts
+        } else {
+            cs
+        };
+        assert!(f(e, "start_s") >= lo && f(e, "end_s") <= hi, "{e:?}");
+        assert!(e["trip_id"].starts_with(&e["vehicle_id"][..4]), "{e:?}");
+        let departure = f(e, "peak_long_mps2") - f(e, "baseline_mps2");
+        assert!(departure.abs() >= 0.5, "{e:?}");
+    }
+}
+
 /// The event runs step at the scan's 10 ms unless the scenario gives a step: the
 /// same rows as `--set time_step_s=0.01`, and with `--set time_step_s=0.005` the
 /// same outcomes with foot-off times that differ (by less than 1e-6 s).

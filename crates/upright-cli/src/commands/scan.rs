@@ -169,9 +169,16 @@ pub fn summary_text(lines: &[RankLine], threshold_share: f64, top: usize) -> Str
 
 /// The scan's settings from the flags.
 fn settings(args: &ScanArgs) -> CliResult<ScanSettings> {
+    if !(args.max_gap.is_finite() && args.max_gap > 0.0) {
+        return Err(CliError::Input(format!(
+            "--max-gap {}: must be a time in s > 0\n  fix: give the longest step between samples that does not cut the log, e.g. --max-gap 1.5 for a 1 Hz log",
+            args.max_gap
+        )));
+    }
     let s = ScanSettings {
         threshold_mps2: args.threshold,
         end_threshold_mps2: 0.5 * args.threshold,
+        max_gap_s: args.max_gap,
         ..ScanSettings::default()
     };
     s.validate().map_err(|m| {
@@ -438,6 +445,16 @@ fn finish(
         s.events,
         started.elapsed().as_secs_f64()
     );
+    // A log sampled more slowly than the gap allowance is cut at every sample: no
+    // event can form, and the summary would be empty without saying why.
+    if st.gaps > 0 && 2 * st.gaps > st.rows {
+        errln!(
+            "warning: {} of the {} rows came after a gap longer than --max-gap {} s, so the log was cut at most samples and hardly scanned\n  fix: give --max-gap above the log's sample interval, e.g. --max-gap 1.5 for a 1 Hz log",
+            st.gaps,
+            st.rows,
+            settings.max_gap_s
+        );
+    }
     let text = summary_text(&lines, args.threshold_share, 10);
     crate::batch::show_summary(&text, output.is_some())?;
     if let Some(path) = &args.summary {

@@ -37,8 +37,8 @@ pub use release::{
 pub use rows::{run_rows, RowBlock};
 pub use scan::{
     evaluate_events, event_scenario, Cut, Event, EventKind, EventOutcome, EventSubjects, Exposure,
-    PassengerOutcome, RankLine, Ranking, ScanSettings, ScanStats, Scanner, REACTION_WINDOW_S,
-    THRESHOLD_DEFAULT_MPS2,
+    PassengerOutcome, RankLine, Ranking, ScanSettings, ScanStats, Scanner, MAX_GAP_DEFAULT_S,
+    REACTION_WINDOW_S, THRESHOLD_DEFAULT_MPS2,
 };
 pub use sweep::{
     expand_profile_preset, grid_value, parse_range, run_case, run_case_with, run_chunked,

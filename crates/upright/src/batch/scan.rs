@@ -75,6 +75,11 @@ pub struct ScanSettings {
 /// generated fleet (0.1 m/s² raw, ≈ 0.025 m/s² after 0.2 s).
 pub const THRESHOLD_DEFAULT_MPS2: f64 = 0.5;
 
+/// Default longest step between samples inside one segment \[s\]: 0.5. Our choice:
+/// 5 samples at 10 Hz, the slowest telematics rate in common use. A slower log (1 Hz
+/// GPS speed) needs a longer one (`upright scan --max-gap`).
+pub const MAX_GAP_DEFAULT_S: f64 = 0.5;
+
 impl Default for ScanSettings {
     fn default() -> Self {
         ScanSettings {
@@ -99,8 +104,7 @@ impl Default for ScanSettings {
             // Our choice: a stop from 50 km/h at 0.5 m/s² lasts 28 s; a departure
             // held longer is a new steady state, and the baseline restarts there.
             max_event_s: 30.0,
-            // Our choice: 5 samples at 10 Hz, the slowest telematics rate in common use.
-            max_gap_s: 0.5,
+            max_gap_s: MAX_GAP_DEFAULT_S,
             // Our choice: 5× the smoothing step at 100 Hz, short against a ramp.
             jerk_window_s: 0.1,
             // Our choice: 100 Hz, the rate of the logs we expect.
