@@ -12,7 +12,7 @@
 
 use crate::model::controller::{Controller, Inner, PlaneInput, Plant, Sensed};
 use crate::model::criteria::Criterion;
-use crate::model::profile::{same_clock, CompiledProfile, Side};
+use crate::model::profile::{same_clock, CompiledProfile, Samples, Side};
 use crate::model::scenario::Scenario;
 use crate::sim::breakpoints::{Breakpoints, Corners, Shifts};
 use crate::sim::dynamics::{self, PlanarBody};
@@ -81,6 +81,10 @@ pub struct PlanarModel<'a> {
     /// limit; the repeats take the floor from here (a scan's floor is two sampled
     /// channels: the search and the interpolation were 13 % of a population scan).
     last_floor: std::cell::Cell<Option<((u64, Side), Floor)>>,
+    /// The shared clock's last [`Samples::after`] index: a run's queries move
+    /// forward a sample interval at a time, so the next one is usually in the same
+    /// interval or the one after it.
+    last_sample: std::cell::Cell<usize>,
 }
 
 /// The floor acceleration in the passenger's frame (a_s, a_l) and the vehicle's
@@ -138,6 +142,7 @@ impl<'a> PlanarModel<'a> {
             unload_m: half,
             edge_m: half + 0.5 * s.ankle.foot_width_m,
             last_floor: std::cell::Cell::new(None),
+            last_sample: std::cell::Cell::new(0),
         }
     }
 
@@ -175,7 +180,7 @@ impl<'a> PlanarModel<'a> {
             (CompiledProfile::Samples(x), Some(CompiledProfile::Samples(y)))
                 if self.shared_clock =>
             {
-                let i = x.after(t, side);
+                let i = self.after(x, t, side);
                 (x.value(i, t), y.value(i, t))
             }
             (x, y) => (
@@ -185,6 +190,28 @@ impl<'a> PlanarModel<'a> {
         };
         let (c, sn) = self.cos_sin;
         ((c * ax + sn * ay, -sn * ax + c * ay), (ax, ay))
+    }
+
+    /// [`Samples::after`]`(t, side)` of the shared clock, tried first at the last
+    /// query's interval and the next one: `i` is the answer when
+    /// `ts[i - 1] ≤ t < ts[i]`, unless t is the first sample approached from the
+    /// left (before the profile: `None`; hence `i > 1 || t > ts[0]`). Any other
+    /// query (past the last sample, NaN) takes [`Samples::after`].
+    #[inline]
+    fn after(&self, x: &Samples, t: f64, side: Side) -> Option<usize> {
+        let ts = &x.time_s;
+        let h = self.last_sample.get();
+        for i in [h, h + 1] {
+            if i >= 1 && i < ts.len() && ts[i - 1] <= t && t < ts[i] && (i > 1 || t > ts[0]) {
+                self.last_sample.set(i);
+                return Some(i);
+            }
+        }
+        let i = x.after(t, side);
+        if let Some(i) = i {
+            self.last_sample.set(i);
+        }
+        i
     }
 
     /// Evaluates the model at time `t` (one-sided limit `side`) in state (θ, ω, x);
