@@ -599,6 +599,58 @@ share = 1
         }
     }
 
+    /// The envelope runs every point's bisection steps side by side on the lane
+    /// engine (one round of runs per step); each point is the one its own
+    /// bisection finds on the scalar engine (`bisect`), field for field: the
+    /// longitudinal and the lateral envelope, one passenger and a population
+    /// sample, a point found at the cap, one unsafe from 0 and one with an error.
+    #[test]
+    fn the_envelope_side_by_side_is_each_point_s_own_bisection() {
+        use upright::batch::{envelope, facings};
+        use upright::model::Channel;
+        let mut specs = Vec::new();
+        let mut long = spec();
+        long.jerks = vec![0.5, 2.0, 8.0];
+        specs.push(("longitudinal", long.clone()));
+        let mut low_cap = long.clone();
+        low_cap.max_peak_mps2 = 0.05; // every point holds at the cap
+        specs.push(("at the cap", low_cap));
+        let mut tilted = long.clone();
+        tilted.base.initial.theta_rad = 0.3; // unsafe from 0
+        specs.push(("tilted", tilted));
+        let mut bad = long.clone();
+        bad.base.passenger.mass_kg = f64::NAN; // every case an error
+        specs.push(("invalid", bad));
+        let mut lat = spec();
+        lat.channel = Channel::Lateral;
+        lat.jerks = vec![1.0, 4.0];
+        specs.push(("lateral", lat));
+        for (what, spec) in &specs {
+            for subjects in [
+                Subjects::One,
+                Subjects::sample(&Population::default(), 3, 12, 0.75),
+            ] {
+                let side_by_side = envelope(spec, &subjects);
+                let mut own = Vec::new();
+                for &j in &spec.jerks {
+                    for m in Motion::of(spec.channel) {
+                        for f in facings(spec.channel) {
+                            own.push(bisect(spec, &subjects, j, m, f));
+                        }
+                    }
+                }
+                assert_eq!(side_by_side.len(), own.len());
+                for (a, b) in side_by_side.iter().zip(&own) {
+                    // Debug text: every float to the bit, NaN shares included.
+                    assert_eq!(format!("{a:?}"), format!("{b:?}"), "{what}");
+                }
+                if *what == "invalid" {
+                    assert!(own.iter().all(|p| p.error.is_some()), "{own:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn population_envelope_keeps_the_share() {
         let spec = spec();

@@ -15,6 +15,7 @@
 //! same jerk (true of every case we checked, not proven); where that fails the
 //! answer is still a peak that holds, but not necessarily the largest.
 
+use crate::batch::lanes::{run_chunked_cases, Engine};
 use crate::batch::population::{Person, Population};
 use crate::batch::sweep::{CaseResult, CASE_OPTIONS};
 use crate::files::scenario_file::LoadedScenario;
@@ -281,11 +282,7 @@ fn holds(
             for r in results {
                 kept += u64::from(r?);
             }
-            let n = people.len() as u64;
-            let f = kept as f64 / n.max(1) as f64;
-            // Integer comparison: kept ≥ ⌈share·n⌉, no rounding surprises.
-            let needed = (share * n as f64 - 1e-9).ceil().max(0.0) as u64;
-            Ok((kept >= needed, f, n))
+            Ok(verdict(kept, people.len() as u64, *share))
         }
     }
 }
@@ -302,7 +299,9 @@ pub fn bisect(
 }
 
 /// [`bisect`], stopped when `cancel` is raised: then `None` (every run in flight
-/// stops within a fraction of a second, and no new one starts).
+/// stops within a fraction of a second, and no new one starts). Its runs are the
+/// scalar engine's, one pulse at a time ([`envelope_with`] runs many points' steps
+/// side by side on the lane engine, with the same answers).
 pub fn bisect_with(
     spec: &EnvelopeSpec,
     subjects: &Subjects,
@@ -311,62 +310,150 @@ pub fn bisect_with(
     facing: Facing,
     cancel: Option<&AtomicBool>,
 ) -> Option<EnvelopePoint> {
-    let sign = motion.sign();
-    let mut sims = 0;
-    let point =
-        |lo: f64, hi: Option<f64>, share: f64, sims: u64, error: Option<String>| EnvelopePoint {
-            jerk_mps3: jerk,
+    let mut search = Search::new(jerk, motion, facing);
+    while let Some(peak) = search.next_peak(spec) {
+        match holds(spec, subjects, (jerk, motion.sign() * peak, facing), cancel) {
+            Ok(answer) => search.record(spec, Ok(answer)),
+            Err(NoAnswer::Cancelled) => return None,
+            Err(NoAnswer::Error(e)) => search.record(spec, Err(e)),
+        }
+    }
+    search.point()
+}
+
+/// One point's bisection as data: the peak it needs tried next and what it makes
+/// of the answer, so that many points can run their steps side by side.
+#[derive(Debug, Clone)]
+struct Search {
+    jerk: f64,
+    motion: Motion,
+    facing: Facing,
+    phase: Phase,
+    /// The bracket: `lo` seen to hold, `hi` seen to fail \[m/s²\].
+    lo: f64,
+    hi: f64,
+    /// Share balanced at `lo` (NaN until a peak above 0 held).
+    share_lo: f64,
+    sims: u64,
+}
+
+/// Where a [`Search`] is.
+#[derive(Debug, Clone)]
+enum Phase {
+    /// Trying the cap.
+    Cap,
+    /// Bisecting the bracket.
+    Bisect,
+    /// No peak above 0 held: trying no pulse at all.
+    Zero,
+    /// The answer.
+    Done(EnvelopePoint),
+}
+
+impl Search {
+    fn new(jerk: f64, motion: Motion, facing: Facing) -> Search {
+        Search {
+            jerk,
             motion,
             facing,
+            phase: Phase::Cap,
+            lo: 0.0,
+            hi: f64::NAN,
+            share_lo: f64::NAN,
+            sims: 0,
+        }
+    }
+
+    fn make(&self, lo: f64, hi: Option<f64>, share: f64, error: Option<String>) -> Phase {
+        Phase::Done(EnvelopePoint {
+            jerk_mps3: self.jerk,
+            motion: self.motion,
+            facing: self.facing,
             max_peak_mps2: lo,
             unsafe_peak_mps2: hi,
             share_balanced: share,
-            simulations: sims,
+            simulations: self.sims,
             error,
-        };
-    let holds = |peak: f64| holds(spec, subjects, (jerk, sign * peak, facing), cancel);
-    let (ok_hi, share_hi, n) = match holds(spec.max_peak_mps2) {
-        Ok(x) => x,
-        Err(NoAnswer::Cancelled) => return None,
-        Err(NoAnswer::Error(e)) => return Some(point(0.0, None, f64::NAN, sims, Some(e))),
-    };
-    sims += n;
-    if ok_hi {
-        return Some(point(spec.max_peak_mps2, None, share_hi, sims, None));
+        })
     }
-    let (mut lo, mut hi) = (0.0, spec.max_peak_mps2);
-    let mut share_lo = f64::NAN;
-    while hi - lo > PEAK_TOLERANCE_MPS2 {
-        let mid = 0.5 * (lo + hi);
-        let (ok, share, n) = match holds(mid) {
-            Ok(x) => x,
-            Err(NoAnswer::Cancelled) => return None,
-            Err(NoAnswer::Error(e)) => return Some(point(lo, Some(hi), share_lo, sims, Some(e))),
+
+    /// The peak magnitude to try next \[m/s²\]; `None` when the point is found.
+    fn next_peak(&self, spec: &EnvelopeSpec) -> Option<f64> {
+        match self.phase {
+            Phase::Cap => Some(spec.max_peak_mps2),
+            Phase::Bisect => Some(0.5 * (self.lo + self.hi)),
+            Phase::Zero => Some(0.0),
+            Phase::Done(_) => None,
+        }
+    }
+
+    /// Takes the answer at [`Search::next_peak`]: (whether the subjects held, the
+    /// share balanced, simulations run), or the message of a case that could not
+    /// be simulated (the point then ends with what was found before it).
+    fn record(&mut self, spec: &EnvelopeSpec, answer: Result<(bool, f64, u64), String>) {
+        let (ok, share) = match answer {
+            Ok((ok, share, n)) => {
+                self.sims += n;
+                (ok, share)
+            }
+            Err(e) => {
+                self.phase = match self.phase {
+                    Phase::Cap => self.make(0.0, None, f64::NAN, Some(e)),
+                    Phase::Bisect => self.make(self.lo, Some(self.hi), self.share_lo, Some(e)),
+                    _ => self.make(0.0, Some(self.hi), f64::NAN, Some(e)),
+                };
+                return;
+            }
         };
-        sims += n;
-        if ok {
-            lo = mid;
-            share_lo = share;
+        match self.phase {
+            Phase::Cap if ok => self.phase = self.make(spec.max_peak_mps2, None, share, None),
+            Phase::Cap => {
+                (self.lo, self.hi) = (0.0, spec.max_peak_mps2);
+                self.after_step();
+            }
+            Phase::Bisect => {
+                let mid = 0.5 * (self.lo + self.hi);
+                if ok {
+                    self.lo = mid;
+                    self.share_lo = share;
+                } else {
+                    self.hi = mid;
+                }
+                self.after_step();
+            }
+            Phase::Zero => {
+                self.share_lo = share;
+                self.phase = if ok {
+                    self.make(self.lo, Some(self.hi), share, None)
+                } else {
+                    // Balance is lost even without a pulse (e.g. a tilted initial
+                    // state): unsafe at every peak, said as the smallest unsafe
+                    // peak being 0.
+                    self.make(0.0, Some(0.0), share, None)
+                };
+            }
+            Phase::Done(_) => {}
+        }
+    }
+
+    /// Bisects on while the bracket is wider than the tolerance; then the answer,
+    /// or the check of 0 when no peak above it held.
+    fn after_step(&mut self) {
+        self.phase = if self.hi - self.lo > PEAK_TOLERANCE_MPS2 {
+            Phase::Bisect
+        } else if self.share_lo.is_nan() {
+            Phase::Zero
         } else {
-            hi = mid;
-        }
-    }
-    if share_lo.is_nan() {
-        // No peak above 0 held: check 0 itself (no pulse at all).
-        let (ok, share, n) = match holds(0.0) {
-            Ok(x) => x,
-            Err(NoAnswer::Cancelled) => return None,
-            Err(NoAnswer::Error(e)) => return Some(point(0.0, Some(hi), f64::NAN, sims, Some(e))),
+            self.make(self.lo, Some(self.hi), self.share_lo, None)
         };
-        sims += n;
-        share_lo = share;
-        if !ok {
-            // Balance is lost even without a pulse (e.g. a tilted initial state):
-            // unsafe at every peak, said as the smallest unsafe peak being 0.
-            return Some(point(0.0, Some(0.0), share, sims, None));
+    }
+
+    fn point(self) -> Option<EnvelopePoint> {
+        match self.phase {
+            Phase::Done(p) => Some(p),
+            _ => None,
         }
     }
-    Some(point(lo, Some(hi), share_lo, sims, None))
 }
 
 /// Every point: for each jerk, braking and acceleration (to the left and to the
@@ -395,8 +482,104 @@ pub fn envelope_with(
                 .flat_map(move |m| facings(spec.channel).into_iter().map(move |f| (j, m, f)))
         })
         .collect();
-    combos
-        .par_iter()
-        .map(|&(j, m, f)| bisect_with(spec, subjects, j, m, f, cancel))
+    let mut searches: Vec<Search> = combos
+        .iter()
+        .map(|&(j, m, f)| Search::new(j, m, f))
+        .collect();
+    let mut cancelled = vec![false; searches.len()];
+    loop {
+        // This round's cases: every unfinished point's next pulse, for each subject
+        // (point, jerk, signed peak, facing, passenger); each scenario is built
+        // only when its case runs.
+        let people = match subjects {
+            Subjects::One => None,
+            Subjects::Sample { people, .. } => Some(people),
+        };
+        let round: Vec<(usize, f64, f64, Facing, usize)> = searches
+            .iter()
+            .enumerate()
+            .filter_map(|(k, s)| s.next_peak(spec).map(|peak| (k, s, peak)))
+            .flat_map(|(k, s, peak)| {
+                let n = people.map_or(1, |p| p.len());
+                (0..n).map(move |i| (k, s.jerk, s.motion.sign() * peak, s.facing, i))
+            })
+            .collect();
+        if round.is_empty() {
+            break;
+        }
+        // Each case: Some(balanced) or Some(Err(message)); None when cancelled.
+        let mut answers: Vec<Option<Result<bool, String>>> = Vec::with_capacity(round.len());
+        run_chunked_cases(
+            None,
+            Engine::default(),
+            round.len() as u64,
+            ROUND_CHUNK_CASES,
+            cancel,
+            |i| {
+                let (_, jerk, peak, facing, person) = round[i as usize];
+                let s = match people {
+                    None => pulse_scenario(spec, &spec.base, jerk, peak, facing),
+                    Some(p) => {
+                        pulse_scenario(spec, &p[person].scenario(&spec.base), jerk, peak, facing)
+                    }
+                };
+                (Ok(s), ())
+            },
+            |_, (), r| r.map(|r| r.map(|c| c.foot_off_s().is_none())),
+            |_, rows| {
+                answers.extend(rows);
+                true
+            },
+        );
+        let mut per: Vec<(u64, u64, Option<String>, bool)> =
+            vec![(0, 0, None, false); searches.len()];
+        for (&(k, ..), a) in round.iter().zip(&answers) {
+            let (n, kept, err, stop) = &mut per[k];
+            *n += 1;
+            match a {
+                Some(Ok(b)) => *kept += u64::from(*b),
+                Some(Err(e)) => {
+                    err.get_or_insert_with(|| e.clone());
+                }
+                None => *stop = true,
+            }
+        }
+        for (k, (n, kept, err, stop)) in per.into_iter().enumerate() {
+            if n == 0 {
+                continue;
+            }
+            // A case the flag stopped (or never started): the point has no answer.
+            if stop || answers.len() < round.len() {
+                cancelled[k] = true;
+                continue;
+            }
+            let answer = match (err, subjects) {
+                (Some(e), _) => Err(e),
+                (None, Subjects::One) => Ok((kept == 1, kept as f64, 1)),
+                (None, Subjects::Sample { share, .. }) => Ok(verdict(kept, n, *share)),
+            };
+            searches[k].record(spec, answer);
+        }
+        if cancelled.iter().any(|&c| c) {
+            break;
+        }
+    }
+    searches
+        .into_iter()
+        .zip(cancelled)
+        .map(|(s, c)| if c { None } else { s.point() })
         .collect()
+}
+
+/// Cases per chunk of one round of [`envelope_with`] (the rounds' results are a
+/// few bytes a case).
+const ROUND_CHUNK_CASES: u64 = 8192;
+
+/// Whether `kept` of `n` passengers balanced meets the required share: (ok, share
+/// balanced, n).
+fn verdict(kept: u64, n: u64, share: f64) -> (bool, f64, u64) {
+    let f = kept as f64 / n.max(1) as f64;
+    // Integer comparison: kept ≥ ⌈share·n⌉, no rounding surprises.
+    let needed = (share * n as f64 - 1e-9).ceil().max(0.0) as u64;
+    (kept >= needed, f, n)
 }
