@@ -189,16 +189,47 @@ fn real_traces_are_scanned_with_a_gap_allowance_above_their_sample_interval() {
         real.join("cmap-4116880-2007-04-23.csv"),
     );
     let out = dir.path().join("events.csv");
+    // With a 100 Hz log beside it, the warning still names the 1 Hz one, only.
+    let fast = dir.path().join("fast.csv");
+    let mut text = String::from("time_s,accel_long_mps2,vehicle_id\n");
+    for i in 0..2000 {
+        text.push_str(&format!("{},0.01,bus-1\n", i as f64 * 0.01));
+    }
+    std::fs::write(&fast, text).unwrap();
     let err = stderr_of(
-        upright().arg("scan").arg(&tsdc).arg("--output").arg(&out),
+        upright()
+            .arg("scan")
+            .args([&fast, &tsdc])
+            .arg("--output")
+            .arg(&out),
         0,
     );
     assert!(err.contains("300 gap(s) over 0.5 s"), "{err}");
     assert!(
-        err.contains("warning:") && err.contains("--max-gap 1.5"),
+        err.contains("warning: ")
+            && err.contains("tsdc-trip-42648.csv: 300 of its 301 rows")
+            && err.contains("--max-gap 1.5")
+            && !err.contains("fast.csv:"),
         "{err}"
     );
     assert_eq!(events(&out).len(), 0);
+    for bad in ["0", "-1", "nan", "inf"] {
+        let err = stderr_of(
+            upright()
+                .arg("scan")
+                .arg(&tsdc)
+                .arg(format!("--max-gap={bad}"))
+                .arg("--output")
+                .arg(&out),
+            2,
+        );
+        assert!(
+            err.contains("--max-gap ")
+                && err.contains("must be a time in s > 0")
+                && err.contains("fix:"),
+            "{bad}: {err}"
+        );
+    }
     let err = stderr_of(
         upright()
             .arg("scan")

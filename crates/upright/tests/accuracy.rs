@@ -117,9 +117,9 @@ fn report_controller_agrees_with_a_fine_reference() {
 /// - lean reference, unfiltered: 2.8e-11 / 2.8e-11 / 3.2e-10 / 1.3e-6 s;
 /// - lean reference, filtered: 8.6e-13 / 8.6e-13 / 7.5e-13 / 2.9e-7 s;
 /// - calibrated (activation dynamics): 9.5e-10 / 3.8e-10 / 2.1e-9 / 9.5e-10 s.
-///   At other steps the copies do help (docs/validation.md), but a run without
-///   them at half the step costs the same and is as accurate or more, so this law
-///   gets none (`Controller::corner_copies`);
+///   At other steps the copies do help (docs/validation.md), but at the steps in
+///   use (5 and 10 ms) they do not pay for their extra steps, so this law gets
+///   none (`Controller::corner_copies`, which `corner_copies_by_law` pins);
 /// - acceleration feedback: 7.0e-8 / 7.0e-8 / 4.1e-9 / 1.7e-7 s, limited by the
 ///   delayed θ̈, which the history interpolates linearly (second order), so this
 ///   case only guards the 1 ms requirement, with a bound 3,000× inside it. Its
@@ -194,4 +194,35 @@ fn a_sampled_log_is_integrated_accurately_with_the_delayed_copies_it_needs() {
             "{name}: foot-off {error_s} s off at 5 ms (bound {bound_s})"
         );
     }
+}
+
+/// Which delayed copies of a sampled log's corners each law gets (the rule the test
+/// above measures; `Controller::corner_copies`): a change of the rule fails here,
+/// not only where it moves an error past a bound.
+#[test]
+fn corner_copies_by_law() {
+    use upright::{Controller, DelayedPd, HumanModel};
+    let law = |model: HumanModel, f: &dyn Fn(&mut DelayedPd)| {
+        let mut s = reference::sampled_log(&model);
+        if let Controller::DelayedPd(pd) = &mut s.controller {
+            f(pd);
+        }
+        s.controller.corner_copies()
+    };
+    // Activation dynamics: none.
+    assert_eq!(law(HumanModel::calibrated(), &|_| {}), 0);
+    // The delayed θ and ω straight into the torque: one delay later.
+    assert_eq!(law(HumanModel::quiet_stance(), &|_| {}), 1);
+    // The delayed input itself read: one and two delays later, with or without
+    // activation.
+    assert_eq!(
+        law(HumanModel::quiet_stance(), &|pd| pd.lean_weight = 0.5),
+        2
+    );
+    assert_eq!(
+        law(HumanModel::calibrated(), &|pd| pd.accel_gain_nms2_per_rad =
+            5.0),
+        2
+    );
+    assert_eq!(Controller::None.corner_copies(), 1);
 }

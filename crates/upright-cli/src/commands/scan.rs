@@ -307,6 +307,7 @@ fn scan_all(
         let mut stopped = false;
         let name = path.display().to_string();
         let mut header = None;
+        let before = (out.scanner.stats.rows, out.scanner.stats.gaps);
         let read = read_fleet_log(
             path,
             |h| header = Some(h.clone()),
@@ -348,6 +349,18 @@ fn scan_all(
             errln!(
                 "warning: {name}: {} row(s) with an empty longitudinal acceleration were skipped",
                 stats.skipped_rows
+            );
+        }
+        // A log sampled more slowly than the gap allowance is cut at every sample:
+        // no event can form in it, and the summary would not say why.
+        let (rows, gaps) = (
+            out.scanner.stats.rows - before.0,
+            out.scanner.stats.gaps - before.1,
+        );
+        if gaps > 0 && 2 * gaps > rows {
+            errln!(
+                "warning: {name}: {gaps} of its {rows} rows came after a gap longer than --max-gap {} s, so it was cut at most samples and hardly scanned\n  fix: give --max-gap above the log's sample interval, e.g. --max-gap 1.5 for a 1 Hz log",
+                settings.max_gap_s
             );
         }
         if stopped {
@@ -445,16 +458,6 @@ fn finish(
         s.events,
         started.elapsed().as_secs_f64()
     );
-    // A log sampled more slowly than the gap allowance is cut at every sample: no
-    // event can form, and the summary would be empty without saying why.
-    if st.gaps > 0 && 2 * st.gaps > st.rows {
-        errln!(
-            "warning: {} of the {} rows came after a gap longer than --max-gap {} s, so the log was cut at most samples and hardly scanned\n  fix: give --max-gap above the log's sample interval, e.g. --max-gap 1.5 for a 1 Hz log",
-            st.gaps,
-            st.rows,
-            settings.max_gap_s
-        );
-    }
     let text = summary_text(&lines, args.threshold_share, 10);
     crate::batch::show_summary(&text, output.is_some())?;
     if let Some(path) = &args.summary {

@@ -110,10 +110,11 @@ impl Default for ScanSettings {
             // Our choice: 100 Hz, the rate of the logs we expect.
             resample_s: 0.01,
             // Our choice: the resampled log's interval. Steps end on every sample
-            // and on its copy one delay later anyway (docs/model.md, "Numerical
-            // method"), so they average about 5 ms; against the 5 ms default a
-            // population scan runs 32 % fewer instructions, and foot-off moves by
-            // 1e-7 s (docs/scan.md, "How each event is simulated").
+            // (and, for a law that needs them, on its delayed copies; the calibrated
+            // default gets none: docs/model.md, "Numerical method"). Against a
+            // 0.5 ms scan the foot-off times move by 3.9e-7 s, the losses are the
+            // same; 5 ms would cost 1.8× the instructions for 3.1e-8 s (docs/scan.md,
+            // "How each event is simulated").
             time_step_s: Some(0.01),
         }
     }

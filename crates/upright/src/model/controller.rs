@@ -288,13 +288,17 @@ impl Controller {
     ///   is 1.6e-8 s off at 5 ms instead of 1.2e-10 s;
     /// - 0 for delayed PD with activation dynamics (the calibrated default), which
     ///   filters the delayed command twice before it becomes torque. The copies
-    ///   make such a run more accurate at a given step (on the validation log 10×
-    ///   at 1, 2 and 10 ms, not at 5 ms), but on a 100 Hz log they double the
-    ///   steps, and at equal cost half the step without them is as accurate or
-    ///   more: 6.9e-11 s at 1 ms against 8.0e-11 s at 2 ms with copies, 9.5e-10 s
-    ///   at 5 ms against 3.6e-9 s at 10 ms (docs/validation.md). Our choice, so
-    ///   the step alone sets the cost and the accuracy (a fleet scan runs 1.6×
-    ///   fewer instructions; docs/scan.md).
+    ///   make such a run more accurate at a given step (on the validation log,
+    ///   docs/validation.md: 7–16× at 1, 2 and 10 ms, not at 5 ms), for one more
+    ///   step per sample. At the steps in use that does not pay: at the default
+    ///   5 ms they add a third of the steps and gain nothing (2.1e-9 s with them,
+    ///   9.5e-10 s without); at 10 ms they add half the steps on that log (and
+    ///   double them on a scan's 100 Hz log, whose samples lie on the grid), where
+    ///   5 ms without them costs the same and is more accurate (9.5e-10 s against
+    ///   3.6e-9 s). At 2 ms and below they would pay (2 ms with them: 8.0e-11 s;
+    ///   1 ms without, 1.6× the steps: 6.9e-11 s), but such runs are far inside
+    ///   the 1 ms requirement either way. Our choice: a fleet scan runs 1.6× fewer
+    ///   instructions (docs/scan.md).
     /// - 1 for the other laws (without a delay no copies are made).
     pub fn corner_copies(&self) -> u8 {
         match self {

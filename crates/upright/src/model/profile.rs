@@ -410,11 +410,10 @@ impl Profile {
     }
 
     /// A sampled profile's later samples: corners (the acceleration is continuous,
-    /// its rate jumps). The integrator steps on them and on their copies one delay
-    /// later, but on the copies two delays later only when the controller reads the
-    /// delayed input itself (crate::sim::equations::Model::breakpoints_into): by then
-    /// a corner of a(t) is smooth enough for RK4's fourth order, and a 100 Hz log has
-    /// one every 10 ms (docs/model.md, "Numerical method").
+    /// its rate jumps). The integrator steps on them, and on as many of their copies
+    /// one and two delays later as the controller's law needs
+    /// (`Controller::corner_copies`: a 100 Hz log has one every 10 ms; docs/model.md,
+    /// "Numerical method").
     pub fn kinks(&self) -> &[f64] {
         match self {
             Profile::Samples(p) => &p.time_s[1..],

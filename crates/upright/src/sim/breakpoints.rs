@@ -5,8 +5,9 @@
 //!   profile's first sample, the controller onsets, each with its copies one and
 //!   two delays later; a few, sorted into a buffer reused from run to run;
 //! - the **corners** of a sampled profile (its later samples), ascending in the
-//!   scenario, each reappearing one delay later (and two, for a law that reads the
-//!   delayed input): thousands for a log, never copied.
+//!   scenario, each reappearing at the delays the law needs
+//!   (`Controller::corner_copies`: none, d, or d and 2d): thousands for a log,
+//!   never copied.
 //!
 //! [`Merge`] hands them to the step schedule one at a time, in order, as the run
 //! reaches them: the sequence `settle_breakpoints` makes of all of them together

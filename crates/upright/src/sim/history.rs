@@ -285,6 +285,22 @@ mod tests {
         nodes[2].alpha_left = -40.0;
         assert_eq!(h.at(t), fresh(&nodes, t));
         assert_ne!(h.at(t), before);
+        // Forgetting old nodes (in batches of FORGET_BATCH) keeps every reading
+        // at or after the time forgotten before.
+        let mut long: Vec<Node> = (0..2 * FORGET_BATCH + 10)
+            .map(|i| node(i as f64 * 1e-3, (i as f64).sin()))
+            .collect();
+        h.clear();
+        for &n in &long {
+            h.push(n);
+        }
+        let t = (2 * FORGET_BATCH) as f64 * 1e-3 + 2.5e-4;
+        let read = h.at(t);
+        h.forget_before(t - 0.1);
+        assert!(h.nodes().len() < long.len());
+        assert_eq!(h.at(t), read);
+        long.drain(..long.len() - h.nodes().len());
+        assert_eq!(h.at(t), fresh(&long, t));
         h.clear();
         h.push(node(0.0, 7.0));
         assert_eq!(h.at(t), (7.0, 1.0));
