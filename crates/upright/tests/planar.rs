@@ -36,8 +36,8 @@ fn all_criteria(s: &Scenario) -> upright::SimulationResult {
     .expect("valid scenario")
 }
 
-/// The reference cases the sagittal engine is pinned to, and the default passenger
-/// in every bus preset, both facings.
+/// The reference cases the sagittal engine is pinned to, two sampled logs, and the
+/// default passenger in every bus preset, both facings.
 fn sagittal_cases() -> Vec<Scenario> {
     let mut cases = vec![
         reference::delayed_pd_braking(),
@@ -47,6 +47,10 @@ fn sagittal_cases() -> Vec<Scenario> {
         reference::calibrated_balanced(),
         reference::steady_lean().0,
         reference::free_oscillation().0,
+        // Logs: every sample a corner, with the delayed copies each law gets
+        // (`Controller::corner_copies`: none for the calibrated, one for quiet stance).
+        reference::sampled_log(&HumanModel::calibrated()),
+        reference::sampled_log(&HumanModel::quiet_stance()),
         reference::passive_fall().0,
     ];
     for p in upright::model::PROFILE_PRESETS {
