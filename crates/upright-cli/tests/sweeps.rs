@@ -256,8 +256,9 @@ fn population_plot_writes_its_figure() {
     }
 }
 
-/// Protects the lane engine's promise at the command line: `upright population`
-/// and `upright sweep` write the same bytes on every instruction-set path this
+/// Protects the lane engine's promise at the command line: `upright population`,
+/// `upright sweep` and `upright envelope` (a population envelope, longitudinal and
+/// lateral) write the same bytes on every instruction-set path this
 /// machine supports (`UPRIGHT_LANES`) as with the lanes off (the scalar engine),
 /// on one and two threads, for a sweep that mixes both outcomes, cases the kernel
 /// does not cover (the foot limiting the torque, a lean reference) and invalid
@@ -278,9 +279,26 @@ fn batch_output_is_the_same_on_every_lane_path() {
         "--vary",
         "controller.delay_s=0.002,0.08,0.15",
     ];
-    for args in [&population[..], &sweep[..]] {
+    let envelope = [
+        "envelope",
+        "--jerk",
+        "1:8:3",
+        "--population",
+        "0.9",
+        "--n",
+        "30",
+    ];
+    let lateral = ["envelope", "--jerk", "1:8:2", "--lateral"];
+    for args in [&population[..], &sweep[..], &envelope[..], &lateral[..]] {
         let off = stdout_of(upright().args(args).env("UPRIGHT_LANES", "off"), 0);
-        assert!(off.contains("lost-balance"), "{off}");
+        if args[0] == "envelope" {
+            assert!(
+                off.starts_with("jerk_mps3,") && off.lines().count() > 8,
+                "{off}"
+            );
+        } else {
+            assert!(off.contains("lost-balance"), "{off}");
+        }
         if args[0] == "sweep" {
             assert!(
                 off.contains(",balanced,") && off.contains("invalid"),
@@ -306,14 +324,14 @@ fn batch_output_is_the_same_on_every_lane_path() {
 /// choices.
 #[test]
 fn an_unknown_lane_path_is_refused() {
-    let e = stderr_of(
-        upright()
-            .args(["population", "--n", "10"])
-            .env("UPRIGHT_LANES", "sse9"),
-        2,
-    );
-    assert!(
-        e.contains("UPRIGHT_LANES=sse9") && e.contains("avx512"),
-        "{e}"
-    );
+    for args in [
+        &["population", "--n", "10"][..],
+        &["envelope", "--jerk", "1:2:2"],
+    ] {
+        let e = stderr_of(upright().args(args).env("UPRIGHT_LANES", "sse9"), 2);
+        assert!(
+            e.contains("UPRIGHT_LANES=sse9") && e.contains("avx512"),
+            "{e}"
+        );
+    }
 }

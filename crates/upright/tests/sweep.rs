@@ -629,6 +629,8 @@ share = 1
             for subjects in [
                 Subjects::One,
                 Subjects::sample(&Population::default(), 3, 12, 0.75),
+                // No one to keep balanced: every point holds at the cap, share 0.
+                Subjects::sample(&Population::default(), 3, 0, 0.75),
             ] {
                 let side_by_side = envelope(spec, &subjects);
                 let mut own = Vec::new();
@@ -644,7 +646,9 @@ share = 1
                     // Debug text: every float to the bit, NaN shares included.
                     assert_eq!(format!("{a:?}"), format!("{b:?}"), "{what}");
                 }
-                if *what == "invalid" {
+                let nobody =
+                    matches!(&subjects, Subjects::Sample { people, .. } if people.is_empty());
+                if *what == "invalid" && !nobody {
                     assert!(own.iter().all(|p| p.error.is_some()), "{own:?}");
                 }
             }

@@ -127,11 +127,12 @@ pub fn run(args: &EnvelopeArgs) -> CliResult {
             )
         }
     };
+    let engine = crate::batch::engine()?;
     let started = Instant::now();
     let points = {
         let _graceful = crate::batch::signals::Graceful::enter("stopping the cases in flight");
         let stop = Some(crate::batch::signals::stop_flag());
-        pool.install(|| envelope_with(&spec, &subjects, stop))
+        pool.install(|| envelope_with(&spec, &subjects, engine, stop))
     };
     let planned = points.len() as u64;
     let interrupted = crate::batch::signals::received();

@@ -15,7 +15,7 @@
 //! same jerk (true of every case we checked, not proven); where that fails the
 //! answer is still a peak that holds, but not necessarily the largest.
 
-use crate::batch::lanes::{run_chunked_cases, Engine};
+use crate::batch::lanes::{run_in_blocks, Engine, BLOCK_CASES};
 use crate::batch::population::{Person, Population};
 use crate::batch::sweep::{CaseResult, CASE_OPTIONS};
 use crate::files::scenario_file::LoadedScenario;
@@ -457,23 +457,28 @@ impl Search {
 }
 
 /// Every point: for each jerk, braking and acceleration (to the left and to the
-/// right for a lateral envelope), at the channel's two [`facings`] (in that order), in parallel on the current rayon pool.
+/// right for a lateral envelope), at the channel's two [`facings`] (in that order),
+/// on the current rayon pool and the default [`Engine`].
 pub fn envelope(spec: &EnvelopeSpec, subjects: &Subjects) -> Vec<EnvelopePoint> {
-    envelope_with(spec, subjects, None)
+    envelope_with(spec, subjects, Engine::default(), None)
         .into_iter()
         .map(|p| p.expect("nothing cancels it"))
         .collect()
 }
 
-/// [`envelope`], stopped when `cancel` is raised: the points it did not finish are
-/// `None` (the runs in flight stop within a fraction of a second, no new one
-/// starts).
+/// [`envelope`] on `engine`, stopped when `cancel` is raised: the points it did not
+/// finish are `None` (the runs in flight stop within a fraction of a second, no
+/// new one starts). The points' bisections run side by side: each round takes
+/// every unfinished point's next pulse for every subject and runs them together
+/// (docs/sweeps.md). Since the points advance together, most of them finish in
+/// the last rounds: a stopped envelope has few points.
 pub fn envelope_with(
     spec: &EnvelopeSpec,
     subjects: &Subjects,
+    engine: Engine,
     cancel: Option<&AtomicBool>,
 ) -> Vec<Option<EnvelopePoint>> {
-    let combos: Vec<(f64, Motion, Facing)> = spec
+    let mut searches: Vec<Search> = spec
         .jerks
         .iter()
         .flat_map(|&j| {
@@ -481,82 +486,74 @@ pub fn envelope_with(
                 .into_iter()
                 .flat_map(move |m| facings(spec.channel).into_iter().map(move |f| (j, m, f)))
         })
+        .map(|(j, m, f)| Search::new(j, m, f))
         .collect();
-    let mut searches: Vec<Search> = combos
-        .iter()
-        .map(|&(j, m, f)| Search::new(j, m, f))
-        .collect();
+    let people = match subjects {
+        Subjects::One => None,
+        Subjects::Sample { people, .. } => Some(people),
+    };
+    // Cases per point and round: the subjects.
+    let per = people.map_or(1, |p| p.len() as u64);
+    let threads = rayon::current_num_threads().max(1) as u64;
     let mut cancelled = vec![false; searches.len()];
     loop {
-        // This round's cases: every unfinished point's next pulse, for each subject
-        // (point, jerk, signed peak, facing, passenger); each scenario is built
-        // only when its case runs.
-        let people = match subjects {
-            Subjects::One => None,
-            Subjects::Sample { people, .. } => Some(people),
-        };
-        let round: Vec<(usize, f64, f64, Facing, usize)> = searches
+        // This round's points and their signed peaks; case i is point i / per's
+        // pulse for subject i % per, its scenario built only when it runs.
+        let active: Vec<(usize, f64)> = searches
             .iter()
             .enumerate()
-            .filter_map(|(k, s)| s.next_peak(spec).map(|peak| (k, s, peak)))
-            .flat_map(|(k, s, peak)| {
-                let n = people.map_or(1, |p| p.len());
-                (0..n).map(move |i| (k, s.jerk, s.motion.sign() * peak, s.facing, i))
-            })
+            .filter_map(|(k, s)| s.next_peak(spec).map(|p| (k, s.motion.sign() * p)))
             .collect();
-        if round.is_empty() {
+        if active.is_empty() {
             break;
         }
-        // Each case: Some(balanced) or Some(Err(message)); None when cancelled.
-        let mut answers: Vec<Option<Result<bool, String>>> = Vec::with_capacity(round.len());
-        run_chunked_cases(
+        let total = active.len() as u64 * per;
+        // Per point: (kept, the first error in subject order, a case stopped).
+        let mut tally: Vec<(u64, Option<String>, bool)> = vec![(0, None, false); active.len()];
+        let done = run_in_blocks(
             None,
-            Engine::default(),
-            round.len() as u64,
-            ROUND_CHUNK_CASES,
+            engine,
+            // Blocks small enough to spread a small round over every thread.
+            (
+                total,
+                ROUND_CHUNK_CASES,
+                total.div_ceil(4 * threads).min(BLOCK_CASES),
+            ),
             cancel,
             |i| {
-                let (_, jerk, peak, facing, person) = round[i as usize];
-                let s = match people {
-                    None => pulse_scenario(spec, &spec.base, jerk, peak, facing),
-                    Some(p) => {
-                        pulse_scenario(spec, &p[person].scenario(&spec.base), jerk, peak, facing)
-                    }
+                let (k, peak) = active[(i / per) as usize];
+                let s = &searches[k];
+                let base = match people {
+                    None => spec.base.clone(),
+                    Some(p) => p[(i % per) as usize].scenario(&spec.base),
                 };
-                (Ok(s), ())
+                (Ok(pulse_scenario(spec, &base, s.jerk, peak, s.facing)), ())
             },
             |_, (), r| r.map(|r| r.map(|c| c.foot_off_s().is_none())),
-            |_, rows| {
-                answers.extend(rows);
+            |start, rows| {
+                for (j, a) in rows.into_iter().enumerate() {
+                    let (kept, err, stop) = &mut tally[((start + j as u64) / per) as usize];
+                    match a {
+                        Some(Ok(b)) => *kept += u64::from(b),
+                        Some(Err(e)) => {
+                            err.get_or_insert(e);
+                        }
+                        None => *stop = true,
+                    }
+                }
                 true
             },
         );
-        let mut per: Vec<(u64, u64, Option<String>, bool)> =
-            vec![(0, 0, None, false); searches.len()];
-        for (&(k, ..), a) in round.iter().zip(&answers) {
-            let (n, kept, err, stop) = &mut per[k];
-            *n += 1;
-            match a {
-                Some(Ok(b)) => *kept += u64::from(*b),
-                Some(Err(e)) => {
-                    err.get_or_insert_with(|| e.clone());
-                }
-                None => *stop = true,
-            }
-        }
-        for (k, (n, kept, err, stop)) in per.into_iter().enumerate() {
-            if n == 0 {
-                continue;
-            }
+        for (&(k, _), (kept, err, stop)) in active.iter().zip(tally) {
             // A case the flag stopped (or never started): the point has no answer.
-            if stop || answers.len() < round.len() {
+            if stop || done < total {
                 cancelled[k] = true;
                 continue;
             }
             let answer = match (err, subjects) {
                 (Some(e), _) => Err(e),
                 (None, Subjects::One) => Ok((kept == 1, kept as f64, 1)),
-                (None, Subjects::Sample { share, .. }) => Ok(verdict(kept, n, *share)),
+                (None, Subjects::Sample { share, .. }) => Ok(verdict(kept, per, *share)),
             };
             searches[k].record(spec, answer);
         }
@@ -571,8 +568,8 @@ pub fn envelope_with(
         .collect()
 }
 
-/// Cases per chunk of one round of [`envelope_with`] (the rounds' results are a
-/// few bytes a case).
+/// Cases per chunk of one round of [`envelope_with`]: its answers are tallied
+/// per point as each chunk comes back, so a round holds one chunk's results.
 const ROUND_CHUNK_CASES: u64 = 8192;
 
 /// Whether `kept` of `n` passengers balanced meets the required share: (ok, share

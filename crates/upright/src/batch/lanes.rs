@@ -61,6 +61,30 @@ pub fn run_chunked_cases<C: Send, T: Send>(
     finish: impl Fn(u64, C, Option<Result<CaseResult, CaseError>>) -> T + Sync + Send,
     sink: impl FnMut(u64, Vec<T>) -> bool,
 ) -> u64 {
+    run_in_blocks(
+        pool,
+        engine,
+        (n, chunk, BLOCK_CASES),
+        cancel,
+        prepare,
+        finish,
+        sink,
+    )
+}
+
+/// [`run_chunked_cases`] with blocks of `block` cases (at least 1) instead of
+/// [`BLOCK_CASES`]: a batch of a few cases (an envelope's round) is spread over
+/// the threads in smaller blocks.
+pub(crate) fn run_in_blocks<C: Send, T: Send>(
+    pool: Option<&rayon::ThreadPool>,
+    engine: Engine,
+    (n, chunk, block_cases): (u64, u64, u64),
+    cancel: Option<&AtomicBool>,
+    prepare: impl Fn(u64) -> (Result<Scenario, CaseError>, C) + Sync + Send,
+    finish: impl Fn(u64, C, Option<Result<CaseResult, CaseError>>) -> T + Sync + Send,
+    sink: impl FnMut(u64, Vec<T>) -> bool,
+) -> u64 {
+    let block_cases = block_cases.max(1);
     // One block of cases in one thread's lanes, results in case order.
     let block = |ws: &mut LaneWorkspace, (start, end): (u64, u64)| -> Vec<T> {
         let len = (end - start) as usize;
@@ -96,8 +120,8 @@ pub fn run_chunked_cases<C: Send, T: Send>(
     };
     let work = |start: u64, end: u64| -> Vec<T> {
         let blocks: Vec<(u64, u64)> = (start..end)
-            .step_by(BLOCK_CASES as usize)
-            .map(|b| (b, (b + BLOCK_CASES).min(end)))
+            .step_by(block_cases as usize)
+            .map(|b| (b, (b + block_cases).min(end)))
             .collect();
         blocks
             .into_par_iter()
