@@ -260,9 +260,9 @@ fn holds(
         Subjects::One => {
             let s = pulse_scenario(spec, &spec.base, jerk, peak, facing);
             let ok = balanced(&mut Workspace::default(), &s)?;
-            Ok((ok, if ok { 1.0 } else { 0.0 }, 1))
+            Ok(subjects.verdict(u64::from(ok)))
         }
-        Subjects::Sample { people, share } => {
+        Subjects::Sample { people, .. } => {
             let results: Vec<Result<bool, NoAnswer>> = people
                 .par_iter()
                 .map_init(Workspace::default, |ws, p| {
@@ -282,7 +282,7 @@ fn holds(
             for r in results {
                 kept += u64::from(r?);
             }
-            Ok(verdict(kept, people.len() as u64, *share))
+            Ok(subjects.verdict(kept))
         }
     }
 }
@@ -550,10 +550,9 @@ pub fn envelope_with(
                 cancelled[k] = true;
                 continue;
             }
-            let answer = match (err, subjects) {
-                (Some(e), _) => Err(e),
-                (None, Subjects::One) => Ok((kept == 1, kept as f64, 1)),
-                (None, Subjects::Sample { share, .. }) => Ok(verdict(kept, per, *share)),
+            let answer = match err {
+                Some(e) => Err(e),
+                None => Ok(subjects.verdict(kept)),
             };
             searches[k].record(spec, answer);
         }
@@ -572,11 +571,19 @@ pub fn envelope_with(
 /// per point as each chunk comes back, so a round holds one chunk's results.
 const ROUND_CHUNK_CASES: u64 = 8192;
 
-/// Whether `kept` of `n` passengers balanced meets the required share: (ok, share
-/// balanced, n).
-fn verdict(kept: u64, n: u64, share: f64) -> (bool, f64, u64) {
-    let f = kept as f64 / n.max(1) as f64;
-    // Integer comparison: kept ≥ ⌈share·n⌉, no rounding surprises.
-    let needed = (share * n as f64 - 1e-9).ceil().max(0.0) as u64;
-    (kept >= needed, f, n)
+impl Subjects {
+    /// Whether `kept` of the subjects balanced is enough: (ok, share balanced,
+    /// subjects). One passenger must keep balance; a sample needs its share.
+    fn verdict(&self, kept: u64) -> (bool, f64, u64) {
+        match self {
+            Subjects::One => (kept == 1, kept as f64, 1),
+            Subjects::Sample { people, share } => {
+                let n = people.len() as u64;
+                let f = kept as f64 / n.max(1) as f64;
+                // Integer comparison: kept ≥ ⌈share·n⌉, no rounding surprises.
+                let needed = (share * n as f64 - 1e-9).ceil().max(0.0) as u64;
+                (kept >= needed, f, n)
+            }
+        }
+    }
 }
