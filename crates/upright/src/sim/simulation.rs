@@ -425,6 +425,26 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
         )
     }
 
+    /// The step schedule's state (the lane engine takes its grid steps lane-wise:
+    /// `crate::sim::lanes::clock`).
+    pub(crate) fn clock(&self) -> Clock {
+        let sc = &self.schedule;
+        Clock {
+            grid: sc.grid,
+            last_s: sc.last_s,
+            steps: self.steps,
+            upcoming_s: sc.upcoming,
+            dt_s: sc.dt,
+            duration_s: sc.duration,
+            merge_s: sc.merge,
+        }
+    }
+
+    /// Takes back the part of [`Run::clock`] that a grid step changes.
+    pub(crate) fn set_clock(&mut self, c: &Clock) {
+        (self.schedule.grid, self.schedule.last_s, self.steps) = (c.grid, c.last_s, c.steps);
+    }
+
     /// The buffers back, for the next run, and how many steps the quiet start's
     /// skip saved.
     pub(crate) fn into_buffers(self) -> (History, Breakpoints, u64) {
@@ -496,6 +516,26 @@ fn start(model: &Model, s: &Scenario, history: &mut History) -> State {
         inner,
         obs,
     }
+}
+
+/// A run's step schedule as [`Run::clock`] gives it: what [`Run::next_step`] reads
+/// on a grid step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Clock {
+    /// The grid steps taken ([`Schedule`]'s `grid`).
+    pub grid: usize,
+    /// The last step's end \[s\].
+    pub last_s: f64,
+    /// The run's steps so far (for the cancellation check).
+    pub steps: u64,
+    /// The next breakpoint (∞: none left) \[s\].
+    pub upcoming_s: f64,
+    /// The grid's step \[s\].
+    pub dt_s: f64,
+    /// The run's duration \[s\].
+    pub duration_s: f64,
+    /// The breakpoints' merge tolerance \[s\].
+    pub merge_s: f64,
 }
 
 /// The step ends: the uniform grid n·dt, with steps shortened to end exactly on

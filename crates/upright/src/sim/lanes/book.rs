@@ -21,7 +21,7 @@
 
 use crate::model::criteria::Criterion;
 use crate::model::scenario::Scenario;
-use crate::sim::lanes::kernel::End;
+use crate::sim::lanes::kernel::Now;
 use crate::sim::outcome::{Extremum, Range};
 use crate::sim::simulation::Run;
 
@@ -157,7 +157,7 @@ impl<const N: usize> Book<N> {
     /// start, for their scalar `after_step`.
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // (lane loops; the iterator form compiled worse)
-    pub fn quiet(&mut self, t1: &[f64; N], at_breakpoint: &[bool; N], end: &End<N>) -> [bool; N] {
+    pub fn quiet(&mut self, t1: &[f64; N], at_breakpoint: &[bool; N], end: &Now<N>) -> [bool; N] {
         let o = &end.obs;
         let half_pi = std::f64::consts::FRAC_PI_2;
         // Lane masks as all-ones or zero words, selects as bit operations: the

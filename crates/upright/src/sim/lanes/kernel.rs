@@ -569,55 +569,13 @@ impl<const N: usize> Now<N> {
         s.inner = [self.inner[0][l], self.inner[1][l], self.inner[2][l]];
         s.obs = self.obs.get(l);
     }
-
-    /// The lanes where `take` holds move to their step's end `end` at `t1`, as
-    /// `Run::commit` would move their runs (the others stay).
-    #[inline(always)]
-    pub fn take(&mut self, take: &[bool; N], t1: &[f64; N], end: &End<N>) {
-        let pick = |dst: &mut [f64; N], src: &[f64; N]| {
-            for l in 0..N {
-                dst[l] = if take[l] { src[l] } else { dst[l] };
-            }
-        };
-        pick(&mut self.t, t1);
-        pick(&mut self.theta, &end.theta);
-        pick(&mut self.omega, &end.omega);
-        for i in 0..3 {
-            pick(&mut self.inner[i], &end.inner[i]);
-        }
-        let (o, e) = (&mut self.obs, &end.obs);
-        pick(&mut o.accel, &e.accel);
-        pick(&mut o.accel_body, &e.accel_body);
-        pick(&mut o.passive, &e.passive);
-        pick(&mut o.active_demand, &e.active_demand);
-        pick(&mut o.demand, &e.demand);
-        pick(&mut o.muscle, &e.muscle);
-        pick(&mut o.ankle, &e.ankle);
-        pick(&mut o.alpha, &e.alpha);
-        pick(&mut o.fz, &e.fz);
-        pick(&mut o.xcom, &e.xcom);
-        for i in 0..3 {
-            pick(&mut o.rate[i], &e.rate[i]);
-        }
-    }
 }
 
-/// A step's end in every lane: θ, ω, the internal state (flushed) and the model's
-/// left limit there.
-pub struct End<const N: usize> {
-    /// θ.
-    pub theta: [f64; N],
-    /// ω.
-    pub omega: [f64; N],
-    /// The internal state.
-    pub inner: [[f64; N]; 3],
-    /// The model there.
-    pub obs: Obs<N>,
-}
-
-/// One step of every lane, from its state `now` to its `t1`: RK4 (the scalar
-/// engine's [`rk4_step`], on lanes), the flush of subnormal values, and the model's
-/// left limit at `t1`, as `Run::advance` does before it commits the step.
+/// One step of every lane, from its state `now` to its `t1`, into `end`: RK4 (the
+/// scalar engine's [`rk4_step`], on lanes), the flush of subnormal values, and the
+/// model's left limit at `t1`, as `Run::advance` does before it commits the step.
+/// (`end` is the lanes' next state buffer: the engine swaps it with `now` after the
+/// step, so a quiet lane's state moves without a copy.)
 #[inline(always)]
 pub fn step<const N: usize>(
     k: &Consts<N>,
@@ -625,7 +583,8 @@ pub fn step<const N: usize>(
     window: &mut Window<N>,
     now: &Now<N>,
     t1: L<N>,
-) -> End<N> {
+    end: &mut Now<N>,
+) {
     // The readings of the last time and side read (a NaN time: none yet).
     let mut delayed = Delayed {
         t: L([f64::NAN; N]),
@@ -660,11 +619,7 @@ pub fn step<const N: usize>(
     if !delayed.at(t1, false) {
         delayed = read_delayed(k, lines, window, t1, false);
     }
-    let obs = model_at(k, &delayed, (th1, om1), &x1, true);
-    End {
-        theta: th1.0,
-        omega: om1.0,
-        inner: x1.map(|v| v.0),
-        obs,
-    }
+    end.obs = model_at(k, &delayed, (th1, om1), &x1, true);
+    (end.t, end.theta, end.omega) = (t1.0, th1.0, om1.0);
+    end.inner = x1.map(|v| v.0);
 }

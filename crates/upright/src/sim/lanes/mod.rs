@@ -24,6 +24,7 @@
 //! invalid scenarios run in the scalar engine, case by case, in the same call.
 
 mod book;
+mod clock;
 mod kernel;
 mod window;
 
@@ -35,6 +36,7 @@ use crate::sim::outcome::SimulationResult;
 use crate::sim::recorder::Rows;
 use crate::sim::simulation::{simulate_with, Run, RunHooks, RunOptions, StopRule, Workspace};
 use book::Book;
+use clock::Clock;
 use kernel::{covers, Consts, Lines, Now, L};
 use std::sync::atomic::AtomicBool;
 
@@ -270,7 +272,12 @@ fn drive<const N: usize>(mut args: Args) -> usize {
     let mut k = Consts::<N>::default();
     let mut book = Book::<N>::default();
     let mut window = window::Window::<N>::default();
-    let mut now = Now::<N>::default();
+    let mut clock = Clock::<N>::default();
+    // The lanes' states at their last step ends, and the buffer the next step's
+    // ends go into; swapped after each step.
+    let mut buffers = [Now::<N>::default(), Now::<N>::default()];
+    let [a, b] = &mut buffers;
+    let (mut now, mut next_now) = (a, b);
     let (mut t1, mut at_breakpoint) = ([0.0; N], [false; N]);
     let (mut next, mut in_lanes) = (0, 0);
     // A finished run: its result out, its buffers back.
@@ -281,7 +288,14 @@ fn drive<const N: usize>(mut args: Args) -> usize {
     };
     loop {
         let mut live = 0;
+        // Grid steps lane-wise; every other lane's next step from its run.
+        let grid = clock.next(&now.t, &mut t1);
         for l in 0..N {
+            if grid[l] {
+                at_breakpoint[l] = false;
+                live += 1;
+                continue;
+            }
             loop {
                 if runs[l].is_none() {
                     // The next case the lanes cover; the others run here, in the
@@ -307,6 +321,7 @@ fn drive<const N: usize>(mut args: Args) -> usize {
                         k.load(l, &run.model);
                         book.start(l, s, &run);
                         window.clear(l);
+                        clock.load(l, &run);
                         now.set(l, &run.now);
                         runs[l] = Some((i, run));
                         in_lanes += 1;
@@ -316,11 +331,14 @@ fn drive<const N: usize>(mut args: Args) -> usize {
                 let Some((_, run)) = &mut runs[l] else {
                     // No case left: the lane idles on a harmless state.
                     now.set_idle(l);
+                    clock.off(l);
                     t1[l] = 1.0;
                     break;
                 };
+                clock.store(l, run);
                 match run.next_step_from(now.t[l]) {
                     Ok(Some((t, bp))) => {
+                        clock.load(l, run);
                         (t1[l], at_breakpoint[l]) = (t, bp);
                         live += 1;
                         break;
@@ -345,28 +363,37 @@ fn drive<const N: usize>(mut args: Args) -> usize {
         let mut lines: Lines<N> = runs
             .each_mut()
             .map(|r| r.as_mut().map(|(_, run)| &mut run.history));
-        let end = kernel::step(&k, &mut lines, &mut window, &now, L(t1));
-        let quiet = book.quiet(&t1, &at_breakpoint, &end);
+        kernel::step(&k, &mut lines, &mut window, now, L(t1), next_now);
+        let end = &*next_now;
+        let quiet = book.quiet(&t1, &at_breakpoint, end);
+        // The lanes whose runs went on after scalar code: their states are their
+        // runs' (set after the swap below).
+        let mut reset = [false; N];
         for l in 0..N {
             let Some((_, run)) = &mut runs[l] else {
                 continue;
             };
             if quiet[l] {
-                // `book.quiet` did the bookkeeping, `now.take` below moves the
+                // `book.quiet` did the bookkeeping, the swap below moves the
                 // state; only the delay line's node is the run's.
                 let node = (t1[l], end.theta[l], end.omega[l], end.obs.alpha[l]);
                 run.push_node(now.t[l], node);
+                clock.quiet(l);
                 continue;
             }
             // Scalar code from here: the run's own state and bookkeeping first.
             now.store(l, &mut run.now);
             book.store(l, run);
+            clock.store(l, run);
+            // (Its next step, if the run goes on, is the run's.)
+            clock.off(l);
             let x1 = [end.inner[0][l], end.inner[1][l], end.inner[2][l]];
             let step = run.commit(t1[l], end.theta[l], end.omega[l], x1, end.obs.get(l));
             let r = match run.after_step((t1[l], at_breakpoint[l]), step) {
                 Ok(true) => {
-                    now.set(l, &run.now);
+                    reset[l] = true;
                     book.load(l, run);
+                    clock.load(l, run);
                     continue;
                 }
                 Ok(false) => Ok(run.result()),
@@ -375,8 +402,14 @@ fn drive<const N: usize>(mut args: Args) -> usize {
             let (i, run) = runs[l].take().expect("a run");
             done(&mut args, i, r, run);
         }
-        // The quiet lanes' states move to their step ends (the others were set
-        // above, or their lanes emptied).
-        now.take(&quiet, &t1, &end);
+        // The quiet lanes' states move to their step ends; the others take their
+        // runs' (an emptied lane is set when it is refilled or idles). The
+        // references swap, not the buffers.
+        std::mem::swap(&mut now, &mut next_now);
+        for l in 0..N {
+            if let (true, Some((_, run))) = (reset[l], &runs[l]) {
+                now.set(l, &run.now);
+            }
+        }
     }
 }
