@@ -105,6 +105,8 @@ impl<const N: usize> Clock<N> {
             // within the merge tolerance of it.
             let t_grid = ((self.grid[l] + 1.0) * self.dt_s[l]).min(self.duration_s[l]);
             let (b, m) = (self.upcoming_s[l], self.merge_s[l]);
+            // (`!(<)` as `peek`'s `else` branches: the same answer for a NaN.)
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
             let on_grid = !(b < t_grid - m) & !(b <= t_grid + m);
             take[l] = self.grid_ok[l] & before_the_end & no_check & on_grid;
             if take[l] {
