@@ -74,7 +74,8 @@ pub struct Consts<const N: usize> {
     plantar: [f64; N],
     dorsi: [f64; N],
     facing: [f64; N],
-    corners: [[f64; 4]; N],
+    /// The trapezoid's four corners, one array per corner.
+    corners: [[f64; N]; 4],
     slope: [f64; N],
     peak: [f64; N],
 }
@@ -103,7 +104,7 @@ impl<const N: usize> Default for Consts<N> {
             plantar: [f64::INFINITY; N],
             dorsi: [f64::INFINITY; N],
             facing: [1.0; N],
-            corners: [[0.0; 4]; N],
+            corners: [[0.0; N]; 4],
             slope: [0.0; N],
             peak: [0.0; N],
         }
@@ -165,7 +166,9 @@ impl<const N: usize> Consts<N> {
         self.plantar[l] = p.max_plantar_nm;
         self.dorsi[l] = p.max_dorsi_nm;
         self.facing[l] = p.facing_sign;
-        self.corners[l] = corners;
+        for (c, &v) in self.corners.iter_mut().zip(&corners) {
+            c[l] = v;
+        }
         self.slope[l] = slope;
         self.peak[l] = peak;
     }
@@ -188,7 +191,8 @@ pub type Lines<'h, const N: usize> = [Option<&'h mut History>; N];
 
 /// What the delay line gives every lane at one stage time and side: whether the
 /// controller is on, and the delayed (θ, ω) and θ̈ it reads (what
-/// `DelayedPd::active_torque` reads, when it reads it). It depends on the time and
+/// `DelayedPd::active_torque` reads, when it reads it); and the vehicle's
+/// acceleration at that time. It depends on the time and
 /// side only, not on the trial state, so the two stages at the step's middle share
 /// one, and so do the last stage and the step end's model (both at `t1`, left).
 #[derive(Debug, Clone, Copy)]
@@ -204,6 +208,10 @@ struct Delayed<const N: usize> {
     omega: [f64; N],
     /// The delayed θ̈ (acceleration feedback), 0 when not read.
     alpha: [f64; N],
+    /// The vehicle's acceleration there (it depends on the time only), and in
+    /// the body's frame \[m/s²\].
+    accel: [f64; N],
+    accel_body: [f64; N],
 }
 
 impl<const N: usize> Delayed<N> {
@@ -301,6 +309,14 @@ fn read_delayed<const N: usize>(
             (dth[l], dom[l]) = (a, b);
         }
     }
+    // `Model::torques`' input, once per time.
+    let (mut accel, mut accel_body) = ([0.0; N], [0.0; N]);
+    for l in 0..N {
+        let c = &k.corners;
+        let corners = [c[0][l], c[1][l], c[2][l], c[3][l]];
+        accel[l] = trapezoid_mps2(corners, k.slope[l], k.peak[l], t.0[l]);
+        accel_body[l] = k.facing[l] * accel[l];
+    }
     Delayed {
         t,
         right,
@@ -309,6 +325,8 @@ fn read_delayed<const N: usize>(
         theta: dth,
         omega: dom,
         alpha: dalpha,
+        accel,
+        accel_body,
     }
 }
 
@@ -323,7 +341,6 @@ fn model_at<const N: usize>(
     x: &[L<N>; 3],
     full: bool,
 ) -> Obs<N> {
-    let t = delayed.t;
     // sin/cos: the polynomials lane-wise (the long one only when a lane needs
     // it: mostly none does), the C library for a lane beyond them.
     let (mut s, mut c) = ([0.0; N], [0.0; N]);
@@ -371,8 +388,7 @@ fn model_at<const N: usize>(
             (theta, omega)
         };
         // `Model::torques`, with `DelayedPd::active_torque` for no lean reference.
-        let accel_mps2 = trapezoid_mps2(k.corners[l], k.slope[l], k.peak[l], t.0[l]);
-        let accel_body_mps2 = k.facing[l] * accel_mps2;
+        let (accel_mps2, accel_body_mps2) = (delayed.accel[l], delayed.accel_body[l]);
         let passive_nm = k.stiffness[l] * theta + k.damping[l] * omega;
         let gains = (k.gain[l], k.growth[l], k.pd_damping[l]);
         let u = pd_command_nm(gains, (dth, dom), 0.0, k.stiffness[l]);
@@ -594,6 +610,8 @@ pub fn step<const N: usize>(
         theta: [0.0; N],
         omega: [0.0; N],
         alpha: [0.0; N],
+        accel: [0.0; N],
+        accel_body: [0.0; N],
     };
     let (th1, om1, x1) = rk4_step(
         L(now.t),
