@@ -22,6 +22,7 @@
 use crate::model::criteria::Criterion;
 use crate::model::scenario::Scenario;
 use crate::sim::lanes::kernel::Now;
+use crate::sim::lanes::mask::{mask, select};
 use crate::sim::outcome::{Extremum, Range};
 use crate::sim::simulation::Run;
 
@@ -229,18 +230,6 @@ impl<const N: usize> Book<N> {
         }
         quiet.map(|m| m != 0)
     }
-}
-
-/// A lane mask word: all ones for `true`, zero for `false`.
-#[inline(always)]
-fn mask(b: bool) -> u64 {
-    u64::from(b).wrapping_neg()
-}
-
-/// `a` where the mask `m` is all ones, `b` where it is zero, bit for bit.
-#[inline(always)]
-fn select(m: u64, a: f64, b: f64) -> f64 {
-    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
 
 #[cfg(test)]

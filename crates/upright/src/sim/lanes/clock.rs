@@ -13,6 +13,7 @@
 //! is the authoritative one, and the run's may be stale; [`Clock::store`] writes
 //! it into the run before scalar code reads it, [`Clock::load`] takes it back.
 
+use crate::sim::lanes::mask::{mask, select};
 use crate::sim::simulation::{Run, CANCEL_CHECK_STEPS};
 
 /// The lanes' schedules (see the module's documentation).
@@ -20,8 +21,6 @@ use crate::sim::simulation::{Run, CANCEL_CHECK_STEPS};
 pub struct Clock<const N: usize> {
     /// The grid steps taken, as a float (exact: far below 2⁵³).
     grid: [f64; N],
-    /// The same, as the schedule keeps it.
-    grid_index: [usize; N],
     last_s: [f64; N],
     steps: [u64; N],
     upcoming_s: [f64; N],
@@ -29,22 +28,21 @@ pub struct Clock<const N: usize> {
     duration_s: [f64; N],
     merge_s: [f64; N],
     /// The lane's next step may be taken here: its last step was quiet (so
-    /// nothing fired and the run's stop rule has not changed).
-    grid_ok: [bool; N],
+    /// nothing fired and the run's stop rule has not changed): a mask.
+    grid_ok: [u64; N],
 }
 
 impl<const N: usize> Default for Clock<N> {
     fn default() -> Self {
         Clock {
             grid: [0.0; N],
-            grid_index: [0; N],
             last_s: [0.0; N],
             steps: [0; N],
             upcoming_s: [f64::INFINITY; N],
             dt_s: [1.0; N],
             duration_s: [0.0; N],
             merge_s: [0.0; N],
-            grid_ok: [false; N],
+            grid_ok: [0; N],
         }
     }
 }
@@ -61,34 +59,33 @@ impl<const N: usize> Clock<N> {
     pub fn load(&mut self, l: usize, run: &Run) {
         let c = run.clock();
         self.grid[l] = c.grid as f64;
-        self.grid_index[l] = c.grid;
         self.last_s[l] = c.last_s;
         self.steps[l] = c.steps;
         self.upcoming_s[l] = c.upcoming_s;
         self.dt_s[l] = c.dt_s;
         self.duration_s[l] = c.duration_s;
         self.merge_s[l] = c.merge_s;
-        self.grid_ok[l] = false;
+        self.grid_ok[l] = 0;
     }
 
     /// Lane `l`'s schedule into its run (before scalar code reads it).
     #[inline(always)]
     pub fn store(&self, l: usize, run: &mut Run) {
         let mut c = run.clock();
-        (c.grid, c.last_s, c.steps) = (self.grid_index[l], self.last_s[l], self.steps[l]);
+        (c.grid, c.last_s, c.steps) = (self.grid[l] as usize, self.last_s[l], self.steps[l]);
         run.set_clock(&c);
     }
 
     /// Lane `l`'s last step was quiet: its next may be a grid step here.
     #[inline(always)]
     pub fn quiet(&mut self, l: usize) {
-        self.grid_ok[l] = true;
+        self.grid_ok[l] = mask(true);
     }
 
     /// Lane `l` is empty, or its run's next step is the run's to take.
     #[inline(always)]
     pub fn off(&mut self, l: usize) {
-        self.grid_ok[l] = false;
+        self.grid_ok[l] = 0;
     }
 
     /// The lanes whose next step, from their last step ends `t`, is a grid step
@@ -96,7 +93,7 @@ impl<const N: usize> Clock<N> {
     /// on) and their ends put in `t1`. The others are untouched.
     #[inline(always)]
     pub fn next(&mut self, t: &[f64; N], t1: &mut [f64; N]) -> [bool; N] {
-        let mut take = [false; N];
+        let mut take = [0u64; N];
         for l in 0..N {
             // `Run::next_step_from`: before the end, no cancellation check due.
             let before_the_end = t[l] < self.duration_s[l];
@@ -108,19 +105,14 @@ impl<const N: usize> Clock<N> {
             // (`!(<)` as `peek`'s `else` branches: the same answer for a NaN.)
             #[allow(clippy::neg_cmp_op_on_partial_ord)]
             let on_grid = !(b < t_grid - m) & !(b <= t_grid + m);
-            take[l] = self.grid_ok[l] & before_the_end & no_check & on_grid;
-            if take[l] {
-                t1[l] = t_grid;
-            }
+            let k = mask(before_the_end & no_check & on_grid) & self.grid_ok[l];
+            take[l] = k;
+            // `Schedule::take` and the count.
+            t1[l] = select(k, t_grid, t1[l]);
+            self.last_s[l] = select(k, t_grid, self.last_s[l]);
+            self.grid[l] = select(k, self.grid[l] + 1.0, self.grid[l]);
+            self.steps[l] += k & 1;
         }
-        for l in 0..N {
-            // `Schedule::take` and the count, for the lanes that took a step.
-            let k = u64::from(take[l]);
-            self.steps[l] += k;
-            self.grid_index[l] += k as usize;
-            self.grid[l] += k as f64;
-            self.last_s[l] = if take[l] { t1[l] } else { self.last_s[l] };
-        }
-        take
+        take.map(|k| k != 0)
     }
 }

@@ -26,6 +26,7 @@
 mod book;
 mod clock;
 mod kernel;
+mod mask;
 mod window;
 
 use crate::model::scenario::Scenario;
