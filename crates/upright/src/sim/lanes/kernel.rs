@@ -173,6 +173,26 @@ impl<const N: usize> Consts<N> {
         self.peak[l] = peak;
     }
 
+    /// The lanes whose model at a step's end `t1`, from `t0`, is the same from
+    /// the right as from the left, to the bit, for the shape the lanes cover: the
+    /// trapezoid does not depend on the side, nor does the delay line's reading at
+    /// `t1 − d` when it lies before the step's start (the delay line's last node,
+    /// where the scalar engine's `Model::observe` from the right reads it after
+    /// the step's node is pushed: that node changes only readings at or after
+    /// `t0`), so only the controller's onset does (`Plant::on`: from the right at
+    /// the onset itself). At such a breakpoint `Run::after_step` would redo the
+    /// quiet step's bookkeeping on the same values: the step may be quiet.
+    #[inline(always)]
+    pub fn right_limit_is_left(&self, t0: &[f64; N], t1: &[f64; N]) -> [bool; N] {
+        let mut same = [false; N];
+        for l in 0..N {
+            // (With no delay the trial state is read, and `t1 − 0 < t0` fails.)
+            let reads_before = t1[l] - self.delay[l] < t0[l];
+            same[l] = reads_before & (t1[l] != self.onset[l]);
+        }
+        same
+    }
+
     #[inline(always)]
     fn body(&self, l: usize) -> Body {
         Body {

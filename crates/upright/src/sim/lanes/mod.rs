@@ -366,7 +366,14 @@ fn drive<const N: usize>(mut args: Args) -> usize {
             .map(|r| r.as_mut().map(|(_, run)| &mut run.history));
         kernel::step(&k, &mut lines, &mut window, now, L(t1), next_now);
         let end = &*next_now;
-        let quiet = book.quiet(&t1, &at_breakpoint, end);
+        // A breakpoint's right limit that equals the left one needs no scalar
+        // step.
+        let same = k.right_limit_is_left(&now.t, &t1);
+        let mut right_limit = [false; N];
+        for l in 0..N {
+            right_limit[l] = at_breakpoint[l] & !same[l];
+        }
+        let quiet = book.quiet(&t1, &right_limit, end);
         // The lanes whose runs went on after scalar code: their states are their
         // runs' (set after the swap below).
         let mut reset = [false; N];
