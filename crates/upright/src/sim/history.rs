@@ -209,22 +209,22 @@ impl History {
 }
 
 impl History {
-    /// [`History::reading`], and with `Between(a, b)` the node after `b`, if there
-    /// is one (the lane engine's window on the delay line).
+    /// [`History::reading`], and with `Between(a, b)` the nodes from `a` on (the
+    /// lane engine's window on the delay line takes the first few).
     #[inline(always)]
-    pub(crate) fn reading_ahead(&mut self, t: f64) -> (Reading<'_>, Option<&Node>) {
+    pub(crate) fn reading_ahead(&mut self, t: f64) -> (Reading<'_>, &[Node]) {
         let first = &self.nodes[0];
         if t <= first.t {
-            return (Reading::Held(first.theta, first.omega), None);
+            return (Reading::Held(first.theta, first.omega), &[]);
         }
         let i = self.segment(t);
         let nodes = &self.nodes;
         let last = nodes.len() - 1;
         if i == last {
             let n = &nodes[last];
-            return (Reading::Held(n.theta, n.omega), None);
+            return (Reading::Held(n.theta, n.omega), &[]);
         }
-        (Reading::Between(&nodes[i], &nodes[i + 1]), nodes.get(i + 2))
+        (Reading::Between(&nodes[i], &nodes[i + 1]), &nodes[i..])
     }
 }
 

@@ -281,13 +281,13 @@ fn read_delayed<const N: usize>(
         if read[l] & !hit[l] {
             match h.reading_ahead(tq[l]) {
                 (Reading::Held(a, b), _) => (dth[l], dom[l]) = (a, b),
-                (Reading::Between(a, b), c) => {
+                (Reading::Between(a, b), ahead) => {
                     between[l] = true;
                     (seg.a_t[l], seg.a_theta[l], seg.a_omega[l]) = (a.t, a.theta, a.omega);
                     (seg.a_alpha[l], seg.a_inv_h[l]) = (a.alpha_right, a.inv_h);
                     (seg.b_t[l], seg.b_theta[l], seg.b_omega[l]) = (b.t, b.theta, b.omega);
                     seg.b_alpha[l] = b.alpha_left;
-                    window.fill(l, a, b, c);
+                    window.fill(l, ahead);
                 }
             }
         }

@@ -1,8 +1,8 @@
-//! Each lane's window on its delay line: three consecutive nodes, copied into the
-//! lanes when a reading last missed it, so that most readings (the query moves
-//! half a step at a time, a segment is a step long) find their segment lane-wise,
-//! without the scalar search ([`crate::sim::history::History::reading`]) or the
-//! gather of its nodes.
+//! Each lane's window on its delay line: [`WINDOW_NODES`] consecutive nodes,
+//! copied into the lanes when a reading last missed it, so that most readings (the
+//! query moves half a step at a time, a segment is a step long) find their segment
+//! lane-wise, without the scalar search
+//! ([`crate::sim::history::History::reading`]) or the gather of its nodes.
 //!
 //! Exact: `History::reading` returns `Between(a, b)` for the unique consecutive
 //! nodes with `a.t ≤ t < b.t` (t after the first node), and the window holds
@@ -11,33 +11,40 @@
 //! node's right θ̈ is rewritten, at a breakpoint, and a node's `1/h` is set when
 //! the next one is pushed; forgetting drops nodes without changing the others).
 //! So a query strictly inside the window's first segment (strictly after its
-//! start: at the delay line's first node a reading holds instead) or in its second
-//! gets the same nodes the search would. A window is emptied when its lane takes
+//! start: at the delay line's first node a reading holds instead) or in any later
+//! one gets the same nodes the search would. A window is emptied when its lane takes
 //! a new run.
 
 use crate::sim::history::Node;
+use crate::sim::lanes::mask::{mask, select};
 
-/// The three nodes of every lane's window, one array per field and node (a NaN
-/// time: no window, every query misses).
+/// The nodes in a window. The readings move one node a step, so a window of W
+/// nodes serves about W − 2 steps between refills (our choice, measured: 3 → 5
+/// nodes took 0.5 misses per lane-step to about 0.2, docs/performance.md).
+pub const WINDOW_NODES: usize = 5;
+const W: usize = WINDOW_NODES;
+
+/// The nodes of every lane's window, one array per field and node (a NaN time: no
+/// node there, every query that would need it misses).
 #[derive(Debug, Clone)]
 pub struct Window<const N: usize> {
-    t: [[f64; N]; 3],
-    theta: [[f64; N]; 3],
-    omega: [[f64; N]; 3],
-    alpha_left: [[f64; N]; 3],
-    alpha_right: [[f64; N]; 3],
-    inv_h: [[f64; N]; 3],
+    t: [[f64; N]; W],
+    theta: [[f64; N]; W],
+    omega: [[f64; N]; W],
+    alpha_left: [[f64; N]; W],
+    alpha_right: [[f64; N]; W],
+    inv_h: [[f64; N]; W],
 }
 
 impl<const N: usize> Default for Window<N> {
     fn default() -> Self {
         Window {
-            t: [[f64::NAN; N]; 3],
-            theta: [[0.0; N]; 3],
-            omega: [[0.0; N]; 3],
-            alpha_left: [[0.0; N]; 3],
-            alpha_right: [[0.0; N]; 3],
-            inv_h: [[0.0; N]; 3],
+            t: [[f64::NAN; N]; W],
+            theta: [[0.0; N]; W],
+            omega: [[0.0; N]; W],
+            alpha_left: [[0.0; N]; W],
+            alpha_right: [[0.0; N]; W],
+            inv_h: [[0.0; N]; W],
         }
     }
 }
@@ -61,17 +68,18 @@ impl<const N: usize> Window<N> {
     /// Lane `l` has no window (its delay line was cleared).
     #[inline(always)]
     pub fn clear(&mut self, l: usize) {
-        for i in 0..3 {
+        for i in 0..W {
             self.t[i][l] = f64::NAN;
         }
     }
 
-    /// Lane `l`'s window becomes the consecutive nodes `a`, `b` and, if there is
-    /// one, `c`.
+    /// Lane `l`'s window becomes the first [`WINDOW_NODES`] of the consecutive
+    /// nodes `nodes` (at least two; fewer than that many leave the rest empty).
     #[inline(always)]
-    pub fn fill(&mut self, l: usize, a: &Node, b: &Node, c: Option<&Node>) {
-        for (i, n) in [Some(a), Some(b), c].into_iter().enumerate() {
-            let n = n.copied().unwrap_or(Node {
+    pub fn fill(&mut self, l: usize, nodes: &[Node]) {
+        debug_assert!(nodes.len() >= 2);
+        for i in 0..W {
+            let n = nodes.get(i).copied().unwrap_or(Node {
                 t: f64::NAN,
                 theta: 0.0,
                 omega: 0.0,
@@ -106,21 +114,34 @@ impl<const N: usize> Window<N> {
         };
         let w = self;
         for l in 0..N {
-            let (q, t) = (tq[l], [w.t[0][l], w.t[1][l], w.t[2][l]]);
-            let first = (t[0] < q) & (q < t[1]);
-            let second = (t[1] <= q) & (q < t[2]);
-            hit[l] = first | second;
-            // Nodes 0 and 1, or 1 and 2: selects, the same index in every lane.
-            let pick = |f: &[[f64; N]; 3], i: usize| if second { f[i + 1][l] } else { f[i][l] };
-            s.a_t[l] = pick(&w.t, 0);
-            s.a_theta[l] = pick(&w.theta, 0);
-            s.a_omega[l] = pick(&w.omega, 0);
-            s.a_alpha[l] = pick(&w.alpha_right, 0);
-            s.a_inv_h[l] = pick(&w.inv_h, 0);
-            s.b_t[l] = pick(&w.t, 1);
-            s.b_theta[l] = pick(&w.theta, 1);
-            s.b_omega[l] = pick(&w.omega, 1);
-            s.b_alpha[l] = pick(&w.alpha_left, 1);
+            let q = tq[l];
+            // Segment 0 strictly after its start, the others from theirs; they
+            // are disjoint, so at most one takes the lane (selects).
+            let mut any = 0u64;
+            for i in 0..W - 1 {
+                let (ta, tb) = (w.t[i][l], w.t[i + 1][l]);
+                let start = if i == 0 { ta < q } else { ta <= q };
+                let m = mask(start & (q < tb));
+                any |= m;
+                if i == 0 {
+                    (s.a_t[l], s.a_theta[l], s.a_omega[l]) = (ta, w.theta[0][l], w.omega[0][l]);
+                    (s.a_alpha[l], s.a_inv_h[l]) = (w.alpha_right[0][l], w.inv_h[0][l]);
+                    (s.b_t[l], s.b_theta[l], s.b_omega[l]) = (tb, w.theta[1][l], w.omega[1][l]);
+                    s.b_alpha[l] = w.alpha_left[1][l];
+                    // (Segment 0 stands until a later one takes the lane.)
+                    continue;
+                }
+                s.a_t[l] = select(m, ta, s.a_t[l]);
+                s.a_theta[l] = select(m, w.theta[i][l], s.a_theta[l]);
+                s.a_omega[l] = select(m, w.omega[i][l], s.a_omega[l]);
+                s.a_alpha[l] = select(m, w.alpha_right[i][l], s.a_alpha[l]);
+                s.a_inv_h[l] = select(m, w.inv_h[i][l], s.a_inv_h[l]);
+                s.b_t[l] = select(m, tb, s.b_t[l]);
+                s.b_theta[l] = select(m, w.theta[i + 1][l], s.b_theta[l]);
+                s.b_omega[l] = select(m, w.omega[i + 1][l], s.b_omega[l]);
+                s.b_alpha[l] = select(m, w.alpha_left[i + 1][l], s.b_alpha[l]);
+            }
+            hit[l] = any != 0;
         }
         (hit, s)
     }
@@ -171,7 +192,7 @@ mod tests {
         let mut hits = 0;
         for start in 0..nodes.len() - 1 {
             let mut window = Window::<4>::default();
-            window.fill(1, &nodes[start], &nodes[start + 1], nodes.get(start + 2));
+            window.fill(1, &nodes[start..]);
             for &q in &queries {
                 let (hit, s) = window.find(&[f64::NAN, q, f64::NAN, f64::NAN]);
                 assert!(!hit[0] && !hit[2] && !hit[3], "an empty window hit");
@@ -198,7 +219,7 @@ mod tests {
         assert!(hits > 30, "{hits} hits");
         // A query on the first node's time holds it: no window hits there.
         let mut window = Window::<4>::default();
-        window.fill(0, &nodes[0], &nodes[1], Some(&nodes[2]));
+        window.fill(0, &nodes);
         assert!(!window.find(&[0.0; 4]).0[0]);
         assert!(matches!(h.reading(0.0), Reading::Held(..)));
     }
