@@ -4,7 +4,10 @@
 //! at all.
 //!
 //! Most steps are *quiet*: the state is sane, no signal of a criterion still to
-//! fire reached zero, the step does not end on a breakpoint, the body is short of
+//! fire reached zero, the step does not end on a breakpoint where the model's
+//! right limit may differ from its left one (`Consts::right_limit_is_left`: at
+//! one where it cannot, `Run::after_step` only redoes the quiet bookkeeping on the
+//! same values), the body is short of
 //! 90° with the feet loaded, and it is not the run's first step (where the quiet
 //! start may be skipped). For such a step `Run::after_step` would only store the
 //! criteria's signals at the step's end ([`crate::sim::events::Watch::step`]) and
@@ -151,14 +154,15 @@ impl<const N: usize> Book<N> {
         p.xcom_m = range(4);
     }
 
-    /// Which lanes' steps, ending at `t1` (on a breakpoint where `at_breakpoint`)
+    /// Which lanes' steps, ending at `t1` (on a breakpoint that needs its right
+    /// limit where `right_limit`)
     /// in `end`, are quiet (see the module's documentation); for those, the
     /// bookkeeping `Run::after_step` would do: the signals at the step's end held,
     /// the peaks widened. The other lanes' copies stay as they were at the step's
     /// start, for their scalar `after_step`.
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // (lane loops; the iterator form compiled worse)
-    pub fn quiet(&mut self, t1: &[f64; N], at_breakpoint: &[bool; N], end: &Now<N>) -> [bool; N] {
+    pub fn quiet(&mut self, t1: &[f64; N], right_limit: &[bool; N], end: &Now<N>) -> [bool; N] {
         let o = &end.obs;
         let half_pi = std::f64::consts::FRAC_PI_2;
         // Lane masks as all-ones or zero words, selects as bit operations: the
@@ -199,7 +203,7 @@ impl<const N: usize> Book<N> {
                 & xcom.is_finite();
             // `fall`'s tests (a NaN fails `fz > 0` too: scalar code decides).
             let standing = (theta.abs() < half_pi) & (fz > 0.0);
-            quiet[l] = mask(sane & standing & !at_breakpoint[l]) & !fired & !self.first[l];
+            quiet[l] = mask(sane & standing & !right_limit[l]) & !fired & !self.first[l];
         }
         for c in 0..SIGNALLED {
             for d in 0..2 {
