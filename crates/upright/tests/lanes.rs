@@ -298,3 +298,153 @@ fn a_raised_flag_cancels_every_case_in_the_lanes() {
         assert_eq!(n, 20);
     }
 }
+
+/// A step as long as the delay (the longest `validate` accepts), with the pulse's
+/// corners and the controller's onset on a grid point, just after one (within the
+/// merge tolerance, so the step grows past the delay) or between two: the steps
+/// whose end reads the delay line at or after their own start, where a
+/// breakpoint's right limit can differ from its left one
+/// (`Consts::right_limit_is_left`) and the reading depends on the node pushed at
+/// the step's end.
+fn step_equal_to_delay(r: &mut Draws, i: usize) -> Scenario {
+    let mut s = Scenario::builtin_default();
+    let dt = [0.005, 0.01, 0.004][i % 3];
+    s.time_step_s = dt;
+    s.duration_s = 1.5 + r.u();
+    let merge = upright::sim::merge_tolerance_s(dt);
+    let place = |r: &mut Draws, k: f64| match (r.u() * 3.0) as u32 {
+        0 => k * dt,
+        1 => k * dt + 0.3 * merge,
+        _ => k * dt + 0.5 * dt * r.u(),
+    };
+    let k = (20.0 + 60.0 * r.u()).floor();
+    s.profile = Profile::Trapezoid(Trapezoid {
+        onset_s: place(r, k),
+        jerk_mps3: 1.0 + 9.0 * r.u(),
+        peak_mps2: -(0.3 + 2.0 * r.u()),
+        hold_s: 0.3 * r.u(),
+    });
+    let Controller::DelayedPd(pd) = &mut s.controller else {
+        unreachable!("the default is a delayed PD")
+    };
+    pd.delay_s = dt;
+    if r.chance(0.5) {
+        pd.accel_gain_nms2_per_rad = 5.0 * r.u();
+    }
+    if r.chance(0.5) {
+        let k = (10.0 + 40.0 * r.u()).floor();
+        pd.onset_s = place(r, k);
+    }
+    if r.chance(0.3) {
+        pd.activation = None;
+    }
+    if r.chance(0.2) {
+        s.initial.theta_rad = 0.05 * r.u();
+        s.initial.ankle_torque_nm = Some(30.0 * r.u());
+    }
+    s
+}
+
+/// Protects the breakpoint rule of the lanes' quiet steps where it is decided:
+/// with the step as long as the delay, a step's end reads the delay line at its
+/// own start, and the lanes must leave such breakpoints to the scalar engine (a
+/// rule that ignored the delayed reading, or took `≤` for `<`, gives other peaks
+/// here: found in review).
+#[test]
+fn lanes_equal_the_scalar_engine_where_the_step_equals_the_delay() {
+    let mut r = Draws(upright::batch::case_rng(20261216, 1));
+    let scenarios: Vec<Scenario> = (0..300).map(|i| step_equal_to_delay(&mut r, i)).collect();
+    for (i, s) in scenarios.iter().enumerate() {
+        s.validate().unwrap_or_else(|e| panic!("case {i}: {e}"));
+    }
+    for stop in [StopRule::FootOff, StopRule::AllCriteria] {
+        check_all(&scenarios, stop, 300);
+    }
+}
+
+/// Protects the delay line's forgetting under the lanes' window: runs long enough
+/// (9,000–11,000 steps, never at rest, the pulse after 40 s) that each delay line
+/// drops its oldest nodes several times while its lane reads it.
+#[test]
+fn lanes_equal_the_scalar_engine_on_runs_that_forget() {
+    let mut r = Draws(upright::batch::case_rng(20261216, 2));
+    let scenarios: Vec<Scenario> = (0..24)
+        .map(|i| {
+            let mut s = Scenario::builtin_default();
+            s.duration_s = 45.0 + 10.0 * r.u();
+            s.initial.theta_rad = 0.01 + 0.02 * r.u();
+            s.profile = Profile::Trapezoid(Trapezoid {
+                onset_s: 40.0 + 5.0 * r.u(),
+                jerk_mps3: 1.0 + 9.0 * r.u(),
+                peak_mps2: -(0.3 + 2.0 * r.u()),
+                hold_s: 0.5 * r.u(),
+            });
+            if let Controller::DelayedPd(pd) = &mut s.controller {
+                pd.delay_s = if i % 3 == 0 {
+                    s.time_step_s
+                } else {
+                    0.05 + 0.1 * r.u()
+                };
+            }
+            s
+        })
+        .collect();
+    let steps = 45.0 / Scenario::builtin_default().time_step_s;
+    assert!(
+        steps > 2.0 * upright::sim::FORGET_BATCH as f64,
+        "{steps} steps: the delay lines forget"
+    );
+    check_all(&scenarios, StopRule::AllCriteria, 24);
+}
+
+/// Protects Ctrl-C in the lanes: a flag raised while long runs are in the lanes
+/// (when the first, short case ends) stops each of them at its next cancellation
+/// check, within `CANCEL_CHECK_STEPS` steps, with `Cancelled` (the lanes' grid
+/// steps must leave that check to the run).
+#[test]
+fn a_flag_raised_mid_run_cancels_the_runs_in_the_lanes() {
+    let mut short = Scenario::builtin_default();
+    short.duration_s = 0.05;
+    let mut long = Scenario::builtin_default();
+    long.duration_s = 120.0;
+    long.profile = Profile::Trapezoid(Trapezoid {
+        onset_s: 0.5,
+        jerk_mps3: 2.0,
+        peak_mps2: -0.3,
+        hold_s: 0.5,
+    });
+    let mut scenarios = vec![short];
+    scenarios.extend(std::iter::repeat_n(long, 7));
+    let check_s = upright::sim::CANCEL_CHECK_STEPS as f64 * scenarios[0].time_step_s;
+    for path in Lanes::paths() {
+        let flag = std::sync::atomic::AtomicBool::new(false);
+        let mut results = vec![None; scenarios.len()];
+        simulate_many(
+            path,
+            8,
+            &mut LaneWorkspace::default(),
+            &scenarios,
+            StopRule::AllCriteria,
+            Some(&flag),
+            &mut |i, r| {
+                results[i] = Some(r);
+                flag.store(true, std::sync::atomic::Ordering::Relaxed);
+            },
+        );
+        assert!(
+            matches!(results[0], Some(Ok(_))),
+            "{path:?}: {:?}",
+            results[0]
+        );
+        for (i, r) in results.iter().enumerate().skip(1) {
+            let Some(Err(upright::SimulationError::Cancelled { time_s })) = r else {
+                panic!("{path:?}, case {i}: {r:?}");
+            };
+            // Raised at 0.05 s (or at t = 0 in the scalar engine, case by case).
+            assert!(
+                *time_s <= 0.05 + check_s + 1e-9,
+                "{path:?}, case {i}: {time_s} s"
+            );
+        }
+    }
+}

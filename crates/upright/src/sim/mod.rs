@@ -23,8 +23,10 @@ pub use dynamics::{
     angular_acceleration_radps2, energy_j, planar_accelerations_radps2, planar_energy_j, Body,
     PlanarBody, AXIAL_RADIUS_OF_GYRATION_M,
 };
+pub use equations::merge_tolerance_s;
 pub use error::{InvalidParameter, SimulationError};
 pub use events::CROSSING_TOLERANCE_S;
+pub use history::FORGET_BATCH;
 pub use lanes::{
     simulate_many, LaneWorkspace, Lanes, ManyResult, DEFAULT_LANE_WIDTH, LANES, LANES_ENV,
     LANE_WIDTHS,
