@@ -427,9 +427,9 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
 
     /// The step schedule's state (the lane engine takes its grid steps lane-wise:
     /// `crate::sim::lanes::clock`).
-    pub(crate) fn clock(&self) -> Clock {
+    pub(crate) fn clock(&self) -> ScheduleState {
         let sc = &self.schedule;
-        Clock {
+        ScheduleState {
             grid: sc.grid,
             last_s: sc.last_s,
             steps: self.steps,
@@ -441,7 +441,7 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
     }
 
     /// Takes back the part of [`Run::clock`] that a grid step changes.
-    pub(crate) fn set_clock(&mut self, c: &Clock) {
+    pub(crate) fn set_clock(&mut self, c: &ScheduleState) {
         (self.schedule.grid, self.schedule.last_s, self.steps) = (c.grid, c.last_s, c.steps);
     }
 
@@ -521,7 +521,7 @@ fn start(model: &Model, s: &Scenario, history: &mut History) -> State {
 /// A run's step schedule as [`Run::clock`] gives it: what [`Run::next_step`] reads
 /// on a grid step.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Clock {
+pub(crate) struct ScheduleState {
     /// The grid steps taken ([`Schedule`]'s `grid`).
     pub grid: usize,
     /// The last step's end \[s\].

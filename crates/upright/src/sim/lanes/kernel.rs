@@ -176,12 +176,21 @@ impl<const N: usize> Consts<N> {
     /// The lanes whose model at a step's end `t1`, from `t0`, is the same from
     /// the right as from the left, to the bit, for the shape the lanes cover: the
     /// trapezoid does not depend on the side, nor does the delay line's reading at
-    /// `t1 − d` when it lies before the step's start (the delay line's last node,
-    /// where the scalar engine's `Model::observe` from the right reads it after
-    /// the step's node is pushed: that node changes only readings at or after
-    /// `t0`), so only the controller's onset does (`Plant::on`: from the right at
-    /// the onset itself). At such a breakpoint `Run::after_step` would redo the
-    /// quiet step's bookkeeping on the same values: the step may be quiet.
+    /// `t1 − d` (θ, ω, and θ̈ for acceleration feedback) when it lies strictly
+    /// before the step's start (the delay line's last node; the scalar engine's
+    /// `Model::observe` from the right reads it after the step's node is pushed,
+    /// which changes only readings at or after `t0`: at `t0` itself θ̈ is the
+    /// node's left value before the push and its right value after, hence `<`,
+    /// not `≤`), so only the controller's onset does (`Plant::on`: from the right
+    /// at the onset itself). At such a breakpoint `Run::after_step` would redo the
+    /// quiet step's bookkeeping on the same values (the signals held again, the
+    /// peaks widened by the same values, `alpha_right` set to the value it has,
+    /// the fall tested on the same model; `Watch::restart_at` also fires a NaN
+    /// signal, which `Watch::step` does not, but a quiet step has none: `Book::quiet`
+    /// requires finite demand, ground force and XCoM, and the limits are finite or
+    /// an infinite strength, whose signal is −∞), so the step may be quiet. Every
+    /// breakpoint of a trapezoid asks for its right limit (its corners are listed
+    /// as jumps), so this is what makes its breakpoint steps quiet.
     #[inline(always)]
     pub fn right_limit_is_left(&self, t0: &[f64; N], t1: &[f64; N]) -> [bool; N] {
         let mut same = [false; N];

@@ -19,8 +19,10 @@ use crate::sim::history::Node;
 use crate::sim::lanes::mask::{mask, select};
 
 /// The nodes in a window. The readings move one node a step, so a window of W
-/// nodes serves about W − 2 steps between refills (our choice, measured: 3 → 5
-/// nodes took 0.5 misses per lane-step to about 0.2, docs/performance.md).
+/// nodes serves about W − 2 steps between refills (our choice: with 5 the
+/// gentle-braking benchmark ran in 0.53 s against 0.60 s with 3, minimum of four
+/// rounds each, for 0.7 % fewer instructions; 8 was no faster than 5;
+/// docs/performance.md, "Session 8").
 pub const WINDOW_NODES: usize = 5;
 const W: usize = WINDOW_NODES;
 
