@@ -67,7 +67,9 @@ pub fn interpolate(a: &Node, b: &Node, t: f64) -> (f64, f64) {
     )
 }
 
-/// Nodes [`History::forget_before`] drops at a time, at least.
+/// Nodes the delay line drops at a time, at least (`History::forget_before`: it
+/// forgets only once this many can go, so memory is bounded by the delay, not the
+/// run, at a constant cost per step).
 pub const FORGET_BATCH: usize = 4096;
 
 /// The stored past.
