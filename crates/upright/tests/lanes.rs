@@ -448,3 +448,14 @@ fn a_flag_raised_mid_run_cancels_the_runs_in_the_lanes() {
         }
     }
 }
+
+/// Every path's default lane count is one the engine is compiled for (a batch
+/// with another would panic in `simulate_many`).
+#[test]
+fn every_path_runs_at_a_compiled_lane_count() {
+    for lanes in upright::sim::LANES {
+        let w = lanes.default_width();
+        assert!(upright::sim::LANE_WIDTHS.contains(&w), "{lanes:?}: {w}");
+        assert_eq!(upright::batch::Engine::new(lanes).width, w);
+    }
+}

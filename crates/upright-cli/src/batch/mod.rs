@@ -38,10 +38,7 @@ pub(crate) fn engine() -> CliResult<Engine> {
             "{e}\n  fix: unset it, or give one this machine supports (off: the scalar engine)"
         ))
     })?;
-    Ok(Engine {
-        lanes,
-        ..Engine::default()
-    })
+    Ok(Engine::new(lanes))
 }
 
 /// The rayon pool for `--threads` (all cores by default).

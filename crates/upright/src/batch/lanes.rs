@@ -6,7 +6,7 @@
 
 use crate::batch::sweep::{case_outcome, each_chunk, CaseError, CaseResult, CASE_OPTIONS};
 use crate::model::scenario::Scenario;
-use crate::sim::lanes::{simulate_many, LaneWorkspace, Lanes, DEFAULT_LANE_WIDTH};
+use crate::sim::lanes::{simulate_many, LaneWorkspace, Lanes};
 use rayon::prelude::*;
 use std::sync::atomic::AtomicBool;
 
@@ -21,12 +21,9 @@ pub struct Engine {
 }
 
 impl Default for Engine {
-    /// The widest path this machine has, [`DEFAULT_LANE_WIDTH`] lanes.
+    /// The widest path this machine has, at its lane count.
     fn default() -> Self {
-        Engine {
-            lanes: Lanes::Auto,
-            width: DEFAULT_LANE_WIDTH,
-        }
+        Engine::new(Lanes::Auto)
     }
 }
 
@@ -34,8 +31,17 @@ impl Engine {
     /// The scalar engine, case by case.
     pub const SCALAR: Engine = Engine {
         lanes: Lanes::Off,
-        width: DEFAULT_LANE_WIDTH,
+        // (Unused without lanes.)
+        width: 8,
     };
+
+    /// Path `lanes` at its lane count ([`Lanes::default_width`]).
+    pub fn new(lanes: Lanes) -> Engine {
+        Engine {
+            lanes,
+            width: lanes.default_width(),
+        }
+    }
 }
 
 /// Cases one thread takes at a time: enough to keep its lanes full (a lane whose

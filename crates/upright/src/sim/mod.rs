@@ -27,10 +27,7 @@ pub use equations::merge_tolerance_s;
 pub use error::{InvalidParameter, SimulationError};
 pub use events::CROSSING_TOLERANCE_S;
 pub use history::FORGET_BATCH;
-pub use lanes::{
-    simulate_many, LaneWorkspace, Lanes, ManyResult, DEFAULT_LANE_WIDTH, LANES, LANES_ENV,
-    LANE_WIDTHS,
-};
+pub use lanes::{simulate_many, LaneWorkspace, Lanes, ManyResult, LANES, LANES_ENV, LANE_WIDTHS};
 pub use outcome::{
     CriterionResult, Crossing, EndReason, Extremum, Outcome, Peaks, Range, SimulationResult,
     END_REASONS,

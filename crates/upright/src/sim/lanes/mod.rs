@@ -72,10 +72,6 @@ pub const LANES: [Lanes; 5] = [
 /// The lane counts the engine is compiled for.
 pub const LANE_WIDTHS: [usize; 3] = [4, 8, 16];
 
-/// The default lane count (AVX-512 holds 8 `f64`; two registers per quantity keep
-/// two independent chains in flight).
-pub const DEFAULT_LANE_WIDTH: usize = 8;
-
 /// The environment variable that forces a path in the command line tool.
 pub const LANES_ENV: &str = "UPRIGHT_LANES";
 
@@ -143,6 +139,23 @@ impl Lanes {
                 .unwrap_or(Lanes::Off),
             l if l.supported() => l,
             _ => Lanes::Portable,
+        }
+    }
+
+    /// The lane count batches use on this path ([`Lanes::resolve`]d first): the
+    /// fastest one measured here (docs/performance.md, "Session 8": criterion's
+    /// `lanes` bench, 1,024 cases an iteration, in cases/s at 4, 8 and 16 lanes;
+    /// hard braking to foot-off and gentle braking over 5 s): AVX-512 16 (112k,
+    /// 163k, 186k; 22k, 37k, 42k), AVX2 8 (153k, 157k, 128k; 34k, 37k, 28k),
+    /// portable 4 (101k, 93k, 82k; 23k, 21k, 20k). The results are the same at
+    /// every count, to the bit.
+    pub fn default_width(self) -> usize {
+        match self.resolve() {
+            Lanes::Avx512 => 16,
+            Lanes::Avx2 => 8,
+            Lanes::Portable => 4,
+            // (No lanes; any count.)
+            Lanes::Off | Lanes::Auto => 8,
         }
     }
 
