@@ -518,6 +518,30 @@ fn start(model: &Model, s: &Scenario, history: &mut History) -> State {
     }
 }
 
+/// The grid point after `grid` grid steps (a float: exact for any step count), the
+/// run's end at the latest \[s\]. [`Schedule`]'s, and the lane engine's
+/// (`crate::sim::lanes::clock`).
+#[inline(always)]
+pub(crate) fn grid_point_s(grid: f64, dt_s: f64, duration_s: f64) -> f64 {
+    ((grid + 1.0) * dt_s).min(duration_s)
+}
+
+/// The next step's end from the next grid point `t_grid` and the next breakpoint
+/// `b`: (the end, whether on the grid, whether on the breakpoint): the breakpoint
+/// if it comes more than the merge tolerance before the grid point, the
+/// breakpoint in the grid point's place within the tolerance of it, else the
+/// grid point. [`Schedule`]'s, and the lane engine's.
+#[inline(always)]
+pub(crate) fn next_end(t_grid: f64, b: f64, merge_s: f64) -> (f64, bool, bool) {
+    if b < t_grid - merge_s {
+        (b, false, true)
+    } else if b <= t_grid + merge_s {
+        (b, true, true)
+    } else {
+        (t_grid, true, false)
+    }
+}
+
 /// A run's step schedule as [`Run::clock`] gives it: what [`Run::next_step`] reads
 /// on a grid step.
 #[derive(Debug, Clone, Copy)]
@@ -607,15 +631,8 @@ impl<'a> Schedule<'a> {
     /// without taking it.
     #[inline]
     fn peek(&self) -> (f64, bool, bool) {
-        let t_grid = ((self.grid + 1) as f64 * self.dt).min(self.duration);
-        let b = self.upcoming;
-        if b < t_grid - self.merge {
-            (b, false, true)
-        } else if b <= t_grid + self.merge {
-            (b, true, true)
-        } else {
-            (t_grid, true, false)
-        }
+        let t_grid = grid_point_s(self.grid as f64, self.dt, self.duration);
+        next_end(t_grid, self.upcoming, self.merge)
     }
 
     /// Takes the step to `t1` that [`Schedule::peek`] gave.
@@ -726,7 +743,7 @@ impl Schedule<'_> {
     /// none; the step-by-step loop after it finds the rest).
     fn skip_grid_until(&mut self, until_s: f64) -> (Option<f64>, u64) {
         let bp = Some(self.upcoming).filter(|b| b.is_finite());
-        let t_grid = |g: usize| ((g + 1) as f64 * self.dt).min(self.duration);
+        let t_grid = |g: usize| grid_point_s(g as f64, self.dt, self.duration);
         let quiet = |g: usize| {
             let t = t_grid(g);
             t < until_s && t < self.duration && bp.is_none_or(|b| b > t + self.merge)

@@ -3,8 +3,8 @@
 //! Most of a run's steps end on the uniform grid, far from a breakpoint, with the
 //! run going on: for those, [`Run::next_step`](crate::sim::simulation::Run) only
 //! counts the step and moves the grid on. [`Clock::next`] does that for every lane
-//! at once, with `Run::next_step_from`'s and `Schedule::peek`'s own expressions; a
-//! lane whose next step is anything else (the run's first step, a step after
+//! at once, with `Run::next_step_from`'s expressions and the functions
+//! `Schedule::peek` calls (`grid_point_s`, `next_end`); a lane whose next step is anything else (the run's first step, a step after
 //! scalar bookkeeping, the run's end, a breakpoint, the cancellation check every
 //! [`CANCEL_CHECK_STEPS`]) takes it from its run's scalar schedule.
 //!
@@ -14,7 +14,7 @@
 //! it into the run before scalar code reads it, [`Clock::load`] takes it back.
 
 use crate::sim::lanes::mask::{mask, select};
-use crate::sim::simulation::{Run, CANCEL_CHECK_STEPS};
+use crate::sim::simulation::{grid_point_s, next_end, Run, CANCEL_CHECK_STEPS};
 
 /// The lanes' schedules (see the module's documentation).
 #[derive(Debug, Clone)]
@@ -100,12 +100,9 @@ impl<const N: usize> Clock<N> {
             let no_check = self.steps[l] & CANCEL_MASK != 0;
             // `Schedule::peek`: the grid point, with no breakpoint before it or
             // within the merge tolerance of it.
-            let t_grid = ((self.grid[l] + 1.0) * self.dt_s[l]).min(self.duration_s[l]);
-            let (b, m) = (self.upcoming_s[l], self.merge_s[l]);
-            // (`!(<)` as `peek`'s `else` branches: the same answer for a NaN.)
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let on_grid = !(b < t_grid - m) & !(b <= t_grid + m);
-            let k = mask(before_the_end & no_check & on_grid) & self.grid_ok[l];
+            let t_grid = grid_point_s(self.grid[l], self.dt_s[l], self.duration_s[l]);
+            let (_, on_grid, at_bp) = next_end(t_grid, self.upcoming_s[l], self.merge_s[l]);
+            let k = mask(before_the_end & no_check & on_grid & !at_bp) & self.grid_ok[l];
             take[l] = k;
             // `Schedule::take` and the count.
             t1[l] = select(k, t_grid, t1[l]);

@@ -102,37 +102,29 @@ impl<const N: usize> Window<N> {
     /// documentation), and the segment each of those falls in.
     #[inline(always)]
     pub fn find(&self, tq: &[f64; N]) -> ([bool; N], Segments<N>) {
-        let mut hit = [false; N];
-        let mut s = Segments {
-            a_t: [0.0; N],
-            a_theta: [0.0; N],
-            a_omega: [0.0; N],
-            a_alpha: [0.0; N],
-            a_inv_h: [1.0; N],
-            b_t: [1.0; N],
-            b_theta: [0.0; N],
-            b_omega: [0.0; N],
-            b_alpha: [0.0; N],
-        };
         let w = self;
+        // Segment 0 in every lane, replaced by the later one a query falls in.
+        let mut s = Segments {
+            a_t: w.t[0],
+            a_theta: w.theta[0],
+            a_omega: w.omega[0],
+            a_alpha: w.alpha_right[0],
+            a_inv_h: w.inv_h[0],
+            b_t: w.t[1],
+            b_theta: w.theta[1],
+            b_omega: w.omega[1],
+            b_alpha: w.alpha_left[1],
+        };
+        let mut hit = [false; N];
         for l in 0..N {
             let q = tq[l];
             // Segment 0 strictly after its start, the others from theirs; they
             // are disjoint, so at most one takes the lane (selects).
-            let mut any = 0u64;
-            for i in 0..W - 1 {
+            let mut any = mask((w.t[0][l] < q) & (q < w.t[1][l]));
+            for i in 1..W - 1 {
                 let (ta, tb) = (w.t[i][l], w.t[i + 1][l]);
-                let start = if i == 0 { ta < q } else { ta <= q };
-                let m = mask(start & (q < tb));
+                let m = mask((ta <= q) & (q < tb));
                 any |= m;
-                if i == 0 {
-                    (s.a_t[l], s.a_theta[l], s.a_omega[l]) = (ta, w.theta[0][l], w.omega[0][l]);
-                    (s.a_alpha[l], s.a_inv_h[l]) = (w.alpha_right[0][l], w.inv_h[0][l]);
-                    (s.b_t[l], s.b_theta[l], s.b_omega[l]) = (tb, w.theta[1][l], w.omega[1][l]);
-                    s.b_alpha[l] = w.alpha_left[1][l];
-                    // (Segment 0 stands until a later one takes the lane.)
-                    continue;
-                }
                 s.a_t[l] = select(m, ta, s.a_t[l]);
                 s.a_theta[l] = select(m, w.theta[i][l], s.a_theta[l]);
                 s.a_omega[l] = select(m, w.omega[i][l], s.a_omega[l]);
