@@ -49,27 +49,41 @@ pub fn rk4_step<R: Real, const N: usize>(
     let h = t1 - t0;
     let half = R::splat(0.5) * h;
     let tm = t0 + half;
-    let along = |dx: &[R; N], s: R| -> [R; N] { std::array::from_fn(|i| x0[i] + s * dx[i]) };
+    // (A function and loops, not a closure and `std::array::from_fn`: on lanes
+    // they were not inlined, so they ran outside the lanes' `#[target_feature]`
+    // function, with copies.)
+    #[inline(always)]
+    fn along<R: Real, const N: usize>(x0: &[R; N], dx: &[R; N], s: R) -> [R; N] {
+        let mut x = *x0;
+        for i in 0..N {
+            x[i] = x0[i] + s * dx[i];
+        }
+        x
+    }
     let (k1t, k1w, k1x) = (omega0, alpha0, dx0);
     let (k2t, k2w, k2x) = {
         let (th, om) = (theta0 + half * k1t, omega0 + half * k1w);
-        let (a, dx) = f(tm, Side::Right, th, om, &along(&k1x, half));
+        let (a, dx) = f(tm, Side::Right, th, om, &along(&x0, &k1x, half));
         (om, a, dx)
     };
     let (k3t, k3w, k3x) = {
         let (th, om) = (theta0 + half * k2t, omega0 + half * k2w);
-        let (a, dx) = f(tm, Side::Right, th, om, &along(&k2x, half));
+        let (a, dx) = f(tm, Side::Right, th, om, &along(&x0, &k2x, half));
         (om, a, dx)
     };
     let (k4t, k4w, k4x) = {
         let (th, om) = (theta0 + h * k3t, omega0 + h * k3w);
-        let (a, dx) = f(t1, Side::Left, th, om, &along(&k3x, h));
+        let (a, dx) = f(t1, Side::Left, th, om, &along(&x0, &k3x, h));
         (om, a, dx)
     };
     let sixth = h / R::splat(6.0);
+    let mut x1 = x0;
+    for i in 0..N {
+        x1[i] = x0[i] + sixth * (k1x[i] + two * k2x[i] + two * k3x[i] + k4x[i]);
+    }
     (
         theta0 + sixth * (k1t + two * k2t + two * k3t + k4t),
         omega0 + sixth * (k1w + two * k2w + two * k3w + k4w),
-        std::array::from_fn(|i| x0[i] + sixth * (k1x[i] + two * k2x[i] + two * k3x[i] + k4x[i])),
+        x1,
     )
 }

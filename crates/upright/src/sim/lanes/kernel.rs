@@ -255,8 +255,9 @@ impl<const N: usize> Delayed<N> {
     }
 }
 
-/// The delay line's readings of every lane at (t, side) (the segment search in
-/// scalar code, the Hermite interpolation lane-wise).
+/// The delay line's readings of every lane at (t, side) into `out` (the segment
+/// search in scalar code, the Hermite interpolation lane-wise). (In place: a
+/// returned `Delayed` was a libc `memcpy` per stage time.)
 #[inline(always)]
 fn read_delayed<const N: usize>(
     k: &Consts<N>,
@@ -264,11 +265,21 @@ fn read_delayed<const N: usize>(
     window: &mut Window<N>,
     t: L<N>,
     right: bool,
-) -> Delayed<N> {
-    let mut on = [false; N];
-    let (mut dth, mut dom, mut dalpha) = ([0.0; N], [0.0; N], [0.0; N]);
-    let (mut tq, mut read) = ([0.0; N], [false; N]);
+    out: &mut Delayed<N>,
+) {
+    let Delayed {
+        on,
+        read,
+        theta: dth,
+        omega: dom,
+        alpha: dalpha,
+        accel,
+        accel_body,
+        ..
+    } = out;
+    let mut tq = [0.0; N];
     for l in 0..N {
+        (dth[l], dom[l], dalpha[l]) = (0.0, 0.0, 0.0);
         let (t, onset, d) = (t.0[l], k.onset[l], k.delay[l]);
         on[l] = t > onset || (t == onset && right);
         // (An empty lane reads nothing.)
@@ -339,24 +350,13 @@ fn read_delayed<const N: usize>(
         }
     }
     // `Model::torques`' input, once per time.
-    let (mut accel, mut accel_body) = ([0.0; N], [0.0; N]);
     for l in 0..N {
         let c = &k.corners;
         let corners = [c[0][l], c[1][l], c[2][l], c[3][l]];
         accel[l] = trapezoid_mps2(corners, k.slope[l], k.peak[l], t.0[l]);
         accel_body[l] = k.facing[l] * accel[l];
     }
-    Delayed {
-        t,
-        right,
-        on,
-        read,
-        theta: dth,
-        omega: dom,
-        alpha: dalpha,
-        accel,
-        accel_body,
-    }
+    (out.t, out.right) = (t, right);
 }
 
 /// The model of every lane at (t, side) in state (θ, ω, x), with the delay line's
@@ -616,6 +616,14 @@ impl<const N: usize> Now<N> {
     }
 }
 
+/// Three quantities' lanes as lane numbers (not `[T; 3]::map`: on lanes its
+/// closure was not inlined, so it ran outside the lanes' `#[target_feature]`
+/// function, with copies).
+#[inline(always)]
+fn lanes3<const N: usize>(a: &[[f64; N]; 3]) -> [L<N>; 3] {
+    [L(a[0]), L(a[1]), L(a[2])]
+}
+
 /// One step of every lane, from its state `now` to its `t1`, into `end`: RK4 (the
 /// scalar engine's [`rk4_step`], on lanes), the flush of subnormal values, and the
 /// model's left limit at `t1`, as `Run::advance` does before it commits the step.
@@ -646,27 +654,33 @@ pub fn step<const N: usize>(
         L(now.t),
         t1,
         (L(now.theta), L(now.omega)),
-        now.inner.map(L),
-        (L(now.obs.alpha), now.obs.rate.map(L)),
+        lanes3(&now.inner),
+        (L(now.obs.alpha), lanes3(&now.obs.rate)),
         #[inline(always)]
         |tt, side, th, om, x| {
             let right = side == Side::Right;
             if !delayed.at(tt, right) {
-                delayed = read_delayed(k, lines, window, tt, right);
+                read_delayed(k, lines, window, tt, right, &mut delayed);
             }
             let o = model_at(k, &delayed, (th, om), x, false);
-            (L(o.alpha), o.rate.map(L))
+            (L(o.alpha), lanes3(&o.rate))
         },
     );
-    let fl = |v: L<N>| L(v.0.map(flush));
+    let fl = |v: L<N>| {
+        let mut r = v.0;
+        for l in 0..N {
+            r[l] = flush(v.0[l]);
+        }
+        L(r)
+    };
     let (th1, om1) = (fl(th1), fl(om1));
-    let x1 = x1.map(fl);
+    let x1 = [fl(x1[0]), fl(x1[1]), fl(x1[2])];
     // The last stage read the delay line at (t1, left) already; nothing was
     // pushed to it since.
     if !delayed.at(t1, false) {
-        delayed = read_delayed(k, lines, window, t1, false);
+        read_delayed(k, lines, window, t1, false, &mut delayed);
     }
     end.obs = model_at(k, &delayed, (th1, om1), &x1, true);
     (end.t, end.theta, end.omega) = (t1.0, th1.0, om1.0);
-    end.inner = x1.map(|v| v.0);
+    end.inner = [x1[0].0, x1[1].0, x1[2].0];
 }
