@@ -668,8 +668,8 @@ pub fn step<const N: usize>(
     );
     let fl = |v: L<N>| {
         let mut r = v.0;
-        for l in 0..N {
-            r[l] = flush(v.0[l]);
+        for x in &mut r {
+            *x = flush(*x);
         }
         L(r)
     };
