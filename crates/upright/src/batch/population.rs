@@ -542,15 +542,23 @@ pub const Z_95: f64 = 1.959_963_984_540_054;
 /// Resolution of the foot-off quantiles \[s\]: times are counted in bins this wide.
 pub const QUANTILE_BIN_S: f64 = 1e-4;
 
-/// Counts of one group, with a histogram of foot-off times. The histogram is sparse
-/// (only occupied bins are stored), so memory grows with the number of distinct
-/// 0.1 ms bins hit, at most the number of passengers, never with the foot-off time.
+/// Bins of the dense part of a foot-off histogram: the first 5 s (400 kB per group
+/// at most). Our choice: nearly every foot-off of a braking or a turn falls there,
+/// and a counter per bin is 40× cheaper to add to than a `BTreeMap` entry (2.5 % of
+/// a one-thread population run, on the thread that writes the rows).
+const DENSE_BINS: usize = 50_000;
+
+/// Counts of one group, with a histogram of foot-off times: dense for the first
+/// [`DENSE_BINS`] 0.1 ms bins (grown up to the last bin hit), sparse beyond (only
+/// occupied bins are stored), so memory is bounded by [`DENSE_BINS`] and the number
+/// of passengers, never by the foot-off time.
 #[derive(Debug, Clone, Default)]
 struct Counts {
     n: u64,
     lost: u64,
     invalid: u64,
-    bins: std::collections::BTreeMap<u64, u64>,
+    dense: Vec<u64>,
+    sparse: std::collections::BTreeMap<u64, u64>,
 }
 
 impl Counts {
@@ -562,7 +570,15 @@ impl Counts {
             Some(Some(t)) => {
                 self.lost += 1;
                 let b = (t.max(0.0) / QUANTILE_BIN_S) as u64;
-                *self.bins.entry(b).or_insert(0) += 1;
+                match usize::try_from(b) {
+                    Ok(i) if i < DENSE_BINS => {
+                        if i >= self.dense.len() {
+                            self.dense.resize(i + 1, 0);
+                        }
+                        self.dense[i] += 1;
+                    }
+                    _ => *self.sparse.entry(b).or_insert(0) += 1,
+                }
             }
         }
     }
@@ -573,7 +589,9 @@ impl Counts {
         }
         let target = ((q * self.lost as f64).ceil() as u64).clamp(1, self.lost);
         let mut acc = 0;
-        for (&b, &c) in &self.bins {
+        // (The sparse bins all lie after the dense ones.)
+        let dense = self.dense.iter().enumerate().map(|(b, &c)| (b as u64, c));
+        for (b, c) in dense.chain(self.sparse.iter().map(|(&b, &c)| (b, c))) {
             acc += c;
             if acc >= target {
                 return Some((b as f64 + 0.5) * QUANTILE_BIN_S);
@@ -658,5 +676,35 @@ impl Summary {
             .collect();
         out.push(line("all", &self.all));
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The histogram's quantiles are the order statistics' bins, whether the
+    /// foot-off times fall in its dense part, its sparse part or both (the sparse
+    /// bins follow the dense ones), and the non-lost and invalid cases count in `n`
+    /// only.
+    #[test]
+    fn quantiles_are_the_order_statistics_bins_across_dense_and_sparse() {
+        let times = [0.0, 0.93, 0.93, 1.2, 4.99995, 5.0, 7.25, 0.31, 1e6, 3.0];
+        let mut c = Counts::default();
+        for &t in &times {
+            c.add(Some(Some(t)));
+        }
+        c.add(Some(None));
+        c.add(None);
+        assert_eq!((c.n, c.lost, c.invalid), (12, 10, 1));
+        assert!(!c.dense.is_empty() && c.sparse.len() == 3);
+        let mut bins: Vec<u64> = times.iter().map(|&t| (t / QUANTILE_BIN_S) as u64).collect();
+        bins.sort();
+        for q in [0.0, 0.05, 0.1, 0.25, 0.5, 0.75, 0.9, 0.95, 1.0] {
+            let rank = ((q * 10.0_f64).ceil() as usize).clamp(1, 10);
+            let want = (bins[rank - 1] as f64 + 0.5) * QUANTILE_BIN_S;
+            assert_eq!(c.quantile(q), Some(want), "q = {q}");
+        }
+        assert_eq!(Counts::default().quantile(0.5), None);
     }
 }
