@@ -277,13 +277,14 @@ fn read_delayed<const N: usize>(
         accel_body,
         ..
     } = out;
-    let mut tq = [0.0; N];
+    let (mut tq, mut present) = ([0.0; N], [false; N]);
     for l in 0..N {
         (dth[l], dom[l], dalpha[l]) = (0.0, 0.0, 0.0);
         let (t, onset, d) = (t.0[l], k.onset[l], k.delay[l]);
         on[l] = t > onset || (t == onset && right);
         // (An empty lane reads nothing.)
-        read[l] = on[l] & (d > 0.0) & lines[l].is_some();
+        present[l] = lines[l].is_some();
+        read[l] = on[l] & (d > 0.0) & present[l];
         tq[l] = t - d;
     }
     // The segment of each lane's query: in its window (most), else found by the
@@ -291,10 +292,18 @@ fn read_delayed<const N: usize>(
     // keeps `between` false.)
     let (hit, mut seg) = window.find(&tq);
     let mut between = [false; N];
+    // The lanes that need the scalar delay line (a window's miss, the delayed
+    // θ̈), one bit each: most steps none, so no loop over every lane's `Option`.
+    const { assert!(N <= 64, "a lane mask is one u64") };
+    let mut scalar = 0u64;
     for l in 0..N {
         between[l] = read[l] & hit[l];
+        let alpha = on[l] & (k.accel_gain[l] != 0.0) & present[l];
+        scalar |= u64::from((read[l] & !hit[l]) | alpha) << l;
     }
-    for l in 0..N {
+    while scalar != 0 {
+        let l = scalar.trailing_zeros() as usize;
+        scalar &= scalar - 1;
         let Some(h) = lines[l].as_deref_mut() else {
             continue;
         };
