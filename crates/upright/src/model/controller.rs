@@ -12,6 +12,7 @@ use crate::model::profile::{CompiledProfile, Side};
 use crate::model::scenario::Scenario;
 use crate::model::units::GRAVITY_MPS2;
 use crate::sim::history::History;
+use crate::sim::real::Real;
 use serde::{Deserialize, Serialize};
 
 /// The muscle controller.
@@ -101,9 +102,21 @@ impl Activation {
     /// (eq. M11).
     #[inline(always)]
     pub fn torque_acceleration(&self, command_nm: f64, torque_nm: f64, rate_nmps: f64) -> f64 {
-        let w = self.natural_frequency_radps;
-        w * w * (command_nm - torque_nm) - 2.0 * self.damping_ratio * w * rate_nmps
+        let (w, zeta) = (self.natural_frequency_radps, self.damping_ratio);
+        torque_acceleration_nmps2((w, zeta), command_nm, torque_nm, rate_nmps)
     }
+}
+
+/// [`Activation::torque_acceleration`] from (ω_a, ζ_a), on any [`Real`]: shared
+/// with the lane engine.
+#[inline(always)]
+pub(crate) fn torque_acceleration_nmps2<R: Real>(
+    (w, damping_ratio): (R, R),
+    command_nm: R,
+    torque_nm: R,
+    rate_nmps: R,
+) -> R {
+    w * w * (command_nm - torque_nm) - R::splat(2.0) * damping_ratio * w * rate_nmps
 }
 
 impl DelayedPd {
@@ -166,37 +179,33 @@ impl DelayedPd {
 /// [`DelayedPd::command_nm`] from the gains (K_a, c, D_a): shared with the lane
 /// engine, which evaluates it lane-wise.
 #[inline(always)]
-pub(crate) fn pd_command_nm(
-    (gain_nm_per_rad, growth_per_rad, damping_nms_per_rad): (f64, f64, f64),
-    (theta_delayed_rad, omega_delayed_radps): (f64, f64),
-    reference_rad: f64,
-    passive_stiffness_nm_per_rad: f64,
-) -> f64 {
+pub(crate) fn pd_command_nm<R: Real>(
+    (gain_nm_per_rad, growth_per_rad, damping_nms_per_rad): (R, R, R),
+    (theta_delayed_rad, omega_delayed_radps): (R, R),
+    reference_rad: R,
+    passive_stiffness_nm_per_rad: R,
+) -> R {
+    let zero = R::splat(0.0);
     let error = theta_delayed_rad - reference_rad;
-    let gain = if growth_per_rad != 0.0 {
-        gain_nm_per_rad * (1.0 + growth_per_rad * error.abs())
-    } else {
-        gain_nm_per_rad
-    };
+    let gain = R::select(
+        growth_per_rad.differs(zero),
+        gain_nm_per_rad * (R::splat(1.0) + growth_per_rad * error.abs()),
+        gain_nm_per_rad,
+    );
     let u = gain * error + damping_nms_per_rad * omega_delayed_radps;
-    if reference_rad != 0.0 {
-        u - passive_stiffness_nm_per_rad * reference_rad
-    } else {
-        u
-    }
+    R::select(
+        reference_rad.differs(zero),
+        u - passive_stiffness_nm_per_rad * reference_rad,
+        u,
+    )
 }
 
 /// `f64::clamp` (`lo ≤ hi`) as two selects in its order, without its assertion, so
-/// a loop over lanes vectorises; the same bits (−0.0 kept, NaN passed through).
+/// lanes run it too; the same bits (−0.0 kept, NaN passed through).
 #[inline(always)]
-pub(crate) fn clamp(mut v: f64, lo: f64, hi: f64) -> f64 {
-    if v < lo {
-        v = lo;
-    }
-    if v > hi {
-        v = hi;
-    }
-    v
+pub(crate) fn clamp<R: Real>(v: R, lo: R, hi: R) -> R {
+    let v = R::select(v.less(lo), lo, v);
+    R::select(v.greater(hi), hi, v)
 }
 
 /// The report's muscle controller (its §3.2.1, §4.3.2 and §4.3.5), made precise.

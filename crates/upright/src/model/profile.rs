@@ -5,6 +5,7 @@
 //! jumps; [`Profile::breakpoints`] lists them so the integrator can end a step on
 //! each one and sample the input from the correct side ([`Side`]).
 
+use crate::sim::real::Real;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::sync::{Arc, Weak};
 
@@ -342,16 +343,11 @@ impl CompiledProfile<'_> {
 /// A trapezoid's value at `t` from its corners, signed slope and peak (it does
 /// not jump, so the side does not matter). Shared with the lane engine.
 #[inline(always)]
-pub(crate) fn trapezoid_mps2([t0, t1, t2, t3]: [f64; 4], slope: f64, peak: f64, t: f64) -> f64 {
-    if t <= t0 || t >= t3 {
-        0.0
-    } else if t < t1 {
-        slope * (t - t0)
-    } else if t <= t2 {
-        peak
-    } else {
-        slope * (t3 - t)
-    }
+pub(crate) fn trapezoid_mps2<R: Real>([t0, t1, t2, t3]: [R; 4], slope: R, peak: R, t: R) -> R {
+    // Outside, else rising, else the plateau, else falling: the first that holds.
+    let v = R::select(t.at_most(t2), peak, slope * (t3 - t));
+    let v = R::select(t.less(t1), slope * (t - t0), v);
+    R::select(t.at_most(t0) | t.at_least(t3), R::splat(0.0), v)
 }
 
 /// A vehicle acceleration profile.

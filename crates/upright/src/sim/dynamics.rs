@@ -4,22 +4,24 @@
 
 use crate::model::passenger::Passenger;
 use crate::model::units::GRAVITY_MPS2;
+use crate::sim::real::Real;
 
-/// Constants of the pendulum, computed once per simulation.
+/// Constants of the pendulum, computed once per simulation (`R`: one number, or
+/// the lane engine's lanes of them, [`Real`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Body {
+pub struct Body<R = f64> {
     /// M \[kg\].
-    pub mass_kg: f64,
+    pub mass_kg: R,
     /// L \[m\].
-    pub com_height_m: f64,
+    pub com_height_m: R,
     /// I = M·L² + I_c \[kg·m²\], about the ankle.
-    pub inertia_kgm2: f64,
+    pub inertia_kgm2: R,
     /// M·g·L \[N·m\].
-    pub mgl_nm: f64,
+    pub mgl_nm: R,
     /// M·L \[kg·m\].
-    pub ml_kgm: f64,
+    pub ml_kgm: R,
     /// 1/ω₀ = √(L/g) \[s\], for the extrapolated CoM.
-    pub inv_w0_s: f64,
+    pub inv_w0_s: R,
 }
 
 impl Body {
@@ -61,46 +63,48 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// terms are below 1e-17 relative, and fewer Horner steps shorten the integrator's
 /// dependency chain. Shared with the lane engine, which evaluates it lane-wise.
 #[inline(always)]
-pub(crate) fn sin_cos_short(x: f64) -> (f64, f64) {
+pub(crate) fn sin_cos_short<R: Real>(x: R) -> (R, R) {
+    let one = R::splat(1.0);
     let z = x * x;
-    let mut s = 1.0 - z * (1.0 / (10.0 * 11.0));
-    s = 1.0 - z * (1.0 / (8.0 * 9.0)) * s;
-    s = 1.0 - z * (1.0 / (6.0 * 7.0)) * s;
-    s = 1.0 - z * (1.0 / (4.0 * 5.0)) * s;
-    s = 1.0 - z * (1.0 / (2.0 * 3.0)) * s;
-    let mut c = 1.0 - z * (1.0 / (11.0 * 12.0));
-    c = 1.0 - z * (1.0 / (9.0 * 10.0)) * c;
-    c = 1.0 - z * (1.0 / (7.0 * 8.0)) * c;
-    c = 1.0 - z * (1.0 / (5.0 * 6.0)) * c;
-    c = 1.0 - z * (1.0 / (3.0 * 4.0)) * c;
-    c = 1.0 - z * (1.0 / (1.0 * 2.0)) * c;
+    let mut s = one - z * R::splat(1.0 / (10.0 * 11.0));
+    s = one - z * R::splat(1.0 / (8.0 * 9.0)) * s;
+    s = one - z * R::splat(1.0 / (6.0 * 7.0)) * s;
+    s = one - z * R::splat(1.0 / (4.0 * 5.0)) * s;
+    s = one - z * R::splat(1.0 / (2.0 * 3.0)) * s;
+    let mut c = one - z * R::splat(1.0 / (11.0 * 12.0));
+    c = one - z * R::splat(1.0 / (9.0 * 10.0)) * c;
+    c = one - z * R::splat(1.0 / (7.0 * 8.0)) * c;
+    c = one - z * R::splat(1.0 / (5.0 * 6.0)) * c;
+    c = one - z * R::splat(1.0 / (3.0 * 4.0)) * c;
+    c = one - z * R::splat(1.0 / (1.0 * 2.0)) * c;
     (x * s, c)
 }
 
 /// [`sin_cos`]'s polynomials for |x| < [`POLY_SIN_COS_MAX_RAD`], to x¹⁷ and x¹⁸.
 /// Shared with the lane engine.
 #[inline(always)]
-pub(crate) fn sin_cos_long(x: f64) -> (f64, f64) {
+pub(crate) fn sin_cos_long<R: Real>(x: R) -> (R, R) {
+    let one = R::splat(1.0);
     let z = x * x;
     // sin x = x·(1 − z/(2·3)·(1 − z/(4·5)·(1 − …)))
-    let mut s = 1.0 - z * (1.0 / (16.0 * 17.0));
-    s = 1.0 - z * (1.0 / (14.0 * 15.0)) * s;
-    s = 1.0 - z * (1.0 / (12.0 * 13.0)) * s;
-    s = 1.0 - z * (1.0 / (10.0 * 11.0)) * s;
-    s = 1.0 - z * (1.0 / (8.0 * 9.0)) * s;
-    s = 1.0 - z * (1.0 / (6.0 * 7.0)) * s;
-    s = 1.0 - z * (1.0 / (4.0 * 5.0)) * s;
-    s = 1.0 - z * (1.0 / (2.0 * 3.0)) * s;
+    let mut s = one - z * R::splat(1.0 / (16.0 * 17.0));
+    s = one - z * R::splat(1.0 / (14.0 * 15.0)) * s;
+    s = one - z * R::splat(1.0 / (12.0 * 13.0)) * s;
+    s = one - z * R::splat(1.0 / (10.0 * 11.0)) * s;
+    s = one - z * R::splat(1.0 / (8.0 * 9.0)) * s;
+    s = one - z * R::splat(1.0 / (6.0 * 7.0)) * s;
+    s = one - z * R::splat(1.0 / (4.0 * 5.0)) * s;
+    s = one - z * R::splat(1.0 / (2.0 * 3.0)) * s;
     // cos x = 1 − z/(1·2)·(1 − z/(3·4)·(1 − …))
-    let mut c = 1.0 - z * (1.0 / (17.0 * 18.0));
-    c = 1.0 - z * (1.0 / (15.0 * 16.0)) * c;
-    c = 1.0 - z * (1.0 / (13.0 * 14.0)) * c;
-    c = 1.0 - z * (1.0 / (11.0 * 12.0)) * c;
-    c = 1.0 - z * (1.0 / (9.0 * 10.0)) * c;
-    c = 1.0 - z * (1.0 / (7.0 * 8.0)) * c;
-    c = 1.0 - z * (1.0 / (5.0 * 6.0)) * c;
-    c = 1.0 - z * (1.0 / (3.0 * 4.0)) * c;
-    c = 1.0 - z * (1.0 / (1.0 * 2.0)) * c;
+    let mut c = one - z * R::splat(1.0 / (17.0 * 18.0));
+    c = one - z * R::splat(1.0 / (15.0 * 16.0)) * c;
+    c = one - z * R::splat(1.0 / (13.0 * 14.0)) * c;
+    c = one - z * R::splat(1.0 / (11.0 * 12.0)) * c;
+    c = one - z * R::splat(1.0 / (9.0 * 10.0)) * c;
+    c = one - z * R::splat(1.0 / (7.0 * 8.0)) * c;
+    c = one - z * R::splat(1.0 / (5.0 * 6.0)) * c;
+    c = one - z * R::splat(1.0 / (3.0 * 4.0)) * c;
+    c = one - z * R::splat(1.0 / (1.0 * 2.0)) * c;
     (x * s, c)
 }
 
@@ -117,12 +121,12 @@ pub(crate) fn sin_cos_long(x: f64) -> (f64, f64) {
 /// for the ground reaction too. This corrects the report's eq. 4.8, whose inertia is
 /// 13·M·L² instead of (13/12)·M·L².
 #[inline(always)]
-pub fn angular_acceleration_radps2(
-    body: &Body,
-    sin_cos: (f64, f64),
-    accel_body_mps2: f64,
-    ankle_torque_nm: f64,
-) -> f64 {
+pub fn angular_acceleration_radps2<R: Real>(
+    body: &Body<R>,
+    sin_cos: (R, R),
+    accel_body_mps2: R,
+    ankle_torque_nm: R,
+) -> R {
     let (s, c) = sin_cos;
     (body.mgl_nm * s - body.ml_kgm * accel_body_mps2 * c - ankle_torque_nm) / body.inertia_kgm2
 }
@@ -157,15 +161,16 @@ pub fn foot_torque_limits_nm(
 /// Vertical ground reaction F_z \[N\] (docs/model.md, eq. M6): the CoM is at height
 /// L·cos θ, so `F_z = M·(g − L·(θ̈·sin θ + ω²·cos θ))`.
 #[inline(always)]
-pub fn vertical_force_n(
-    body: &Body,
-    sin_cos: (f64, f64),
-    omega_radps: f64,
-    alpha_radps2: f64,
-) -> f64 {
+pub fn vertical_force_n<R: Real>(
+    body: &Body<R>,
+    sin_cos: (R, R),
+    omega_radps: R,
+    alpha_radps2: R,
+) -> R {
     let (s, c) = sin_cos;
     body.mass_kg
-        * (GRAVITY_MPS2 - body.com_height_m * (alpha_radps2 * s + omega_radps * omega_radps * c))
+        * (R::splat(GRAVITY_MPS2)
+            - body.com_height_m * (alpha_radps2 * s + omega_radps * omega_radps * c))
 }
 
 /// Horizontal position of the extrapolated centre of mass relative to the ankle \[m\],
@@ -173,7 +178,7 @@ pub fn vertical_force_n(
 /// `x + v/ω₀ − a_b/ω₀²` with `x = L·sin θ`, `v = L·ω·cos θ`, `ω₀ = √(g/L)`.
 /// With `a_b = 0` this is Hof's (2005) XCoM.
 #[inline(always)]
-pub fn xcom_m(body: &Body, sin_cos: (f64, f64), omega_radps: f64, accel_body_mps2: f64) -> f64 {
+pub fn xcom_m<R: Real>(body: &Body<R>, sin_cos: (R, R), omega_radps: R, accel_body_mps2: R) -> R {
     let (s, c) = sin_cos;
     let l = body.com_height_m;
     let inv_w0 = body.inv_w0_s;

@@ -8,24 +8,13 @@
 //! step that ends on a profile jump integrates the input on its own side only.
 
 use crate::model::profile::Side;
-use std::ops::{Add, Div, Mul, Sub};
+use crate::sim::real::Real;
 
-/// The arithmetic an RK4 step needs, on one number (`f64`) or on lanes of numbers
-/// (the lane engine's `crate::sim::lanes::L`), where every operation is the `f64`
-/// one lane by lane: one source for both engines, so they do the same operations in
-/// the same order.
-pub trait Real:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
-{
-    /// The constant `v` (in every lane).
-    fn splat(v: f64) -> Self;
-}
-
-impl Real for f64 {
-    #[inline(always)]
-    fn splat(v: f64) -> f64 {
-        v
-    }
+/// The time of RK4's middle stages between `t0` and `t1` (to the bit: the lane
+/// engine reads its delay lines there before the step).
+#[inline(always)]
+pub(crate) fn midpoint<R: Real>(t0: R, t1: R) -> R {
+    t0 + R::splat(0.5) * (t1 - t0)
 }
 
 /// One RK4 step from `(θ0, ω0)` and the controller's internal state `x0` at `t0` to
@@ -48,7 +37,7 @@ pub fn rk4_step<R: Real, const N: usize>(
     let two = R::splat(2.0);
     let h = t1 - t0;
     let half = R::splat(0.5) * h;
-    let tm = t0 + half;
+    let tm = midpoint(t0, t1);
     // (A function and loops, not a closure and `std::array::from_fn`: on lanes
     // they were not inlined, so they ran outside the lanes' `#[target_feature]`
     // function, with copies.)

@@ -14,6 +14,7 @@ pub(crate) mod lanes;
 pub(crate) mod outcome;
 pub(crate) mod planar_equations;
 pub(crate) mod planar_simulation;
+pub(crate) mod real;
 pub(crate) mod recorder;
 pub mod reference;
 pub(crate) mod simulation;
@@ -32,6 +33,7 @@ pub use outcome::{
     CriterionResult, Crossing, EndReason, Extremum, Outcome, Peaks, Range, SimulationResult,
     END_REASONS,
 };
+pub use real::Real;
 pub use simulation::{
     simulate, simulate_in, simulate_with, RunHooks, RunOptions, StopRule, Workspace,
     CANCEL_CHECK_STEPS,

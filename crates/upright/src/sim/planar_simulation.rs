@@ -237,7 +237,7 @@ pub(crate) fn simulate_planar(
             reason = r;
             break;
         }
-        if steps % CANCEL_CHECK_STEPS == 0 && cancelled() {
+        if steps.is_multiple_of(CANCEL_CHECK_STEPS) && cancelled() {
             return stopped(now.t);
         }
         steps += 1;

@@ -23,6 +23,7 @@ use crate::sim::events::{fall, Watch};
 use crate::sim::history::{self, History, Node};
 use crate::sim::integrator::rk4_step;
 use crate::sim::outcome::{EndReason, SimulationResult};
+use crate::sim::real::Real;
 use crate::sim::recorder::{finish, End, PeakTracker, Rows};
 use crate::sim::trajectory::{Trajectory, TrajectorySink};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -272,7 +273,7 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
             return Ok(None);
         }
         let cancelled = || self.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-        if self.steps % CANCEL_CHECK_STEPS == 0 && cancelled() {
+        if self.steps.is_multiple_of(CANCEL_CHECK_STEPS) && cancelled() {
             return Err(SimulationError::Cancelled { time_s: t });
         }
         self.steps += 1;
@@ -456,12 +457,8 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
 /// subnormal arithmetic is 40× slower here, and such a state is at rest to 1e-308
 /// rad (docs/model.md, "Numerical method").
 #[inline(always)]
-pub(crate) fn flush(v: f64) -> f64 {
-    if v.abs() < f64::MIN_POSITIVE {
-        0.0
-    } else {
-        v
-    }
+pub(crate) fn flush<R: Real>(v: R) -> R {
+    R::select(v.abs().less(R::splat(f64::MIN_POSITIVE)), R::splat(0.0), v)
 }
 
 impl State {

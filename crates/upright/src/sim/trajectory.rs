@@ -199,7 +199,7 @@ impl Thinned {
 
 impl TrajectorySink for Thinned {
     fn row(&mut self, row: &Row) -> ControlFlow<()> {
-        if self.seen % self.stride == 0 {
+        if self.seen.is_multiple_of(self.stride) {
             if self.kept.len() == self.max_rows {
                 // Keep rows 0, 2, 4, … of those kept: every (2·stride)-th row.
                 for c in self.kept.columns_mut() {
@@ -211,7 +211,7 @@ impl TrajectorySink for Thinned {
                 }
                 self.stride *= 2;
             }
-            if self.seen % self.stride == 0 {
+            if self.seen.is_multiple_of(self.stride) {
                 self.kept.push(*row);
                 self.last = None;
             } else {

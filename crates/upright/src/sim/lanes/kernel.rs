@@ -1,53 +1,25 @@
 //! The lane kernel: one RK4 step of N runs at once, each lane with its own time,
 //! step length and constants, the arithmetic of every lane exactly the scalar
-//! engine's (the same shared functions, called lane by lane in loops the compiler
-//! vectorises; no FMA, selects instead of min/max). What is not arithmetic stays
-//! scalar per lane: the delay-line lookups (once per distinct stage time, see
-//! [`Delayed`]) and the C library's sin/cos beyond the polynomials' range.
+//! engine's: the same shared functions, written over [`Real`], run on chunks of
+//! lanes in vector registers ([`Chunk`]: no FMA, the `f64` comparisons, selects
+//! for branches). What is not arithmetic stays scalar per lane: the delay-line
+//! lookups (twice per step, see [`Delayed`]) and the C library's sin/cos beyond
+//! the polynomials' range.
 
-use crate::model::controller::{clamp, pd_command_nm, Activation, Controller, Inner};
+use crate::model::controller::{clamp, pd_command_nm, torque_acceleration_nmps2};
+use crate::model::controller::{Activation, Controller};
 use crate::model::profile::{trapezoid_mps2, CompiledProfile, Side};
 use crate::sim::dynamics::{
-    angular_acceleration_radps2, sin_cos_long, sin_cos_short, vertical_force_n, xcom_m, Body,
-    POLY_SHORT_MAX_RAD, POLY_SIN_COS_MAX_RAD,
+    angular_acceleration_radps2, sin_cos, sin_cos_short, vertical_force_n, xcom_m, Body,
+    POLY_SHORT_MAX_RAD,
 };
 use crate::sim::equations::{Model, Observation};
 use crate::sim::history::{interpolate, History, Node, Reading};
-use crate::sim::integrator::{rk4_step, Real};
+use crate::sim::integrator::{midpoint, rk4_step};
+use crate::sim::lanes::mask::{mask, select};
+use crate::sim::lanes::vector::Chunk;
 use crate::sim::lanes::window::{Segments, Window};
 use crate::sim::simulation::{flush, State};
-use std::ops::{Add, Div, Mul, Sub};
-
-/// N numbers, one per lane; every operation is the `f64` one, lane by lane.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct L<const N: usize>(pub [f64; N]);
-
-macro_rules! lane_op {
-    ($tr:ident, $f:ident, $op:tt) => {
-        impl<const N: usize> $tr for L<N> {
-            type Output = L<N>;
-            #[inline(always)]
-            fn $f(self, o: L<N>) -> L<N> {
-                let mut r = [0.0; N];
-                for l in 0..N {
-                    r[l] = self.0[l] $op o.0[l];
-                }
-                L(r)
-            }
-        }
-    };
-}
-lane_op!(Add, add, +);
-lane_op!(Sub, sub, -);
-lane_op!(Mul, mul, *);
-lane_op!(Div, div, /);
-
-impl<const N: usize> Real for L<N> {
-    #[inline(always)]
-    fn splat(v: f64) -> L<N> {
-        L([v; N])
-    }
-}
 
 /// The constants of the runs in the lanes, one array per quantity: what
 /// [`Model::torques`] reads, for the shape the lanes cover ([`covers`]).
@@ -68,7 +40,7 @@ pub struct Consts<const N: usize> {
     accel_gain: [f64; N],
     onset: [f64; N],
     hold: [f64; N],
-    activation: [bool; N],
+    activation: [u64; N],
     act_frequency: [f64; N],
     act_damping: [f64; N],
     plantar: [f64; N],
@@ -98,7 +70,7 @@ impl<const N: usize> Default for Consts<N> {
             accel_gain: [0.0; N],
             onset: [f64::INFINITY; N],
             hold: [0.0; N],
-            activation: [false; N],
+            activation: [0; N],
             act_frequency: [0.0; N],
             act_damping: [0.0; N],
             plantar: [f64::INFINITY; N],
@@ -156,7 +128,7 @@ impl<const N: usize> Consts<N> {
         self.accel_gain[l] = pd.accel_gain_nms2_per_rad;
         self.onset[l] = p.onset_s;
         self.hold[l] = p.hold_nm;
-        self.activation[l] = pd.activation.is_some();
+        self.activation[l] = mask(pd.activation.is_some());
         let act = pd.activation.unwrap_or(Activation {
             natural_frequency_radps: 0.0,
             damping_ratio: 0.0,
@@ -201,38 +173,24 @@ impl<const N: usize> Consts<N> {
         }
         same
     }
-
-    #[inline(always)]
-    fn body(&self, l: usize) -> Body {
-        Body {
-            mass_kg: self.mass[l],
-            com_height_m: self.com_height[l],
-            inertia_kgm2: self.inertia[l],
-            mgl_nm: self.mgl[l],
-            ml_kgm: self.ml[l],
-            inv_w0_s: self.inv_w0[l],
-        }
-    }
 }
 
 /// A lane's delay line, or `None` for an empty lane (it reads nothing).
 pub type Lines<'h, const N: usize> = [Option<&'h mut History>; N];
 
-/// What the delay line gives every lane at one stage time and side: whether the
+/// What the delay line gives every lane at one time and side: whether the
 /// controller is on, and the delayed (θ, ω) and θ̈ it reads (what
 /// `DelayedPd::active_torque` reads, when it reads it); and the vehicle's
-/// acceleration at that time. It depends on the time and
-/// side only, not on the trial state, so the two stages at the step's middle share
-/// one, and so do the last stage and the step end's model (both at `t1`, left).
+/// acceleration at that time. It depends on the time and side only, not on the
+/// trial state, so a step reads it twice, in the order the scalar engine's stages
+/// do: at its middle from the right (RK4's stages 2 and 3), and at its end from the
+/// left (stage 4 and the end's model).
 #[derive(Debug, Clone, Copy)]
 struct Delayed<const N: usize> {
-    /// The time it was read at, and the side.
-    t: L<N>,
-    right: bool,
-    /// t > onset (or at it from the right).
-    on: [bool; N],
+    /// t > onset (or at it from the right), a mask word per lane.
+    on: [u64; N],
     /// Whether (θ, ω) are read from the delay line (else the trial state's own).
-    read: [bool; N],
+    read: [u64; N],
     theta: [f64; N],
     omega: [f64; N],
     /// The delayed θ̈ (acceleration feedback), 0 when not read.
@@ -243,15 +201,17 @@ struct Delayed<const N: usize> {
     accel_body: [f64; N],
 }
 
-impl<const N: usize> Delayed<N> {
-    /// Whether `self` was read at `t` (every lane's time to the bit) on `side`.
-    #[inline(always)]
-    fn at(&self, t: L<N>, right: bool) -> bool {
-        let mut same = self.right == right;
-        for l in 0..N {
-            same &= self.t.0[l].to_bits() == t.0[l].to_bits();
+impl<const N: usize> Default for Delayed<N> {
+    fn default() -> Self {
+        Delayed {
+            on: [0; N],
+            read: [0; N],
+            theta: [0.0; N],
+            omega: [0.0; N],
+            alpha: [0.0; N],
+            accel: [0.0; N],
+            accel_body: [0.0; N],
         }
-        same
     }
 }
 
@@ -259,11 +219,12 @@ impl<const N: usize> Delayed<N> {
 /// search in scalar code, the Hermite interpolation lane-wise). (In place: a
 /// returned `Delayed` was a libc `memcpy` per stage time.)
 #[inline(always)]
-fn read_delayed<const N: usize>(
+fn read_delayed<V: Chunk, const N: usize>(
     k: &Consts<N>,
     lines: &mut Lines<N>,
     window: &mut Window<N>,
-    t: L<N>,
+    present: &[u64; N],
+    t: &[f64; N],
     right: bool,
     out: &mut Delayed<N>,
 ) {
@@ -277,29 +238,39 @@ fn read_delayed<const N: usize>(
         accel_body,
         ..
     } = out;
-    let (mut tq, mut present) = ([0.0; N], [false; N]);
-    for l in 0..N {
-        (dth[l], dom[l], dalpha[l]) = (0.0, 0.0, 0.0);
-        let (t, onset, d) = (t.0[l], k.onset[l], k.delay[l]);
-        on[l] = t > onset || (t == onset && right);
+    let mut tq = [0.0; N];
+    let zero = V::splat(0.0);
+    let right = if right {
+        zero.equal(zero)
+    } else {
+        zero.differs(zero)
+    };
+    for c in (0..N).step_by(V::LANES) {
+        let (t, onset, d): (V, V, V) = (ld(t, c), ld(&k.onset, c), ld(&k.delay, c));
+        let on_c = t.greater(onset) | (t.equal(onset) & right);
+        V::store_mask(on_c, &mut on[c..]);
         // (An empty lane reads nothing.)
-        present[l] = lines[l].is_some();
-        read[l] = on[l] & (d > 0.0) & present[l];
-        tq[l] = t - d;
+        V::store_mask(
+            on_c & d.greater(zero) & V::mask(&present[c..]),
+            &mut read[c..],
+        );
+        st(t - d, &mut tq, c);
     }
     // The segment of each lane's query: in its window (most), else found by the
     // scalar search, which refills the window. (A lane that reads a held node
-    // keeps `between` false.)
+    // keeps `between` clear.)
     let (hit, mut seg) = window.find(&tq);
-    let mut between = [false; N];
+    let mut between = [0u64; N];
     // The lanes that need the scalar delay line (a window's miss, the delayed
     // θ̈), one bit each: most steps none, so no loop over every lane's `Option`.
     const { assert!(N <= 64, "a lane mask is one u64") };
     let mut scalar = 0u64;
-    for l in 0..N {
-        between[l] = read[l] & hit[l];
-        let alpha = on[l] & (k.accel_gain[l] != 0.0) & present[l];
-        scalar |= u64::from((read[l] & !hit[l]) | alpha) << l;
+    for c in (0..N).step_by(V::LANES) {
+        let (read, hit) = (V::mask(&read[c..]), V::mask(&hit[c..]));
+        let alpha = V::mask(&on[c..]) & ld::<V, N>(&k.accel_gain, c).differs(zero);
+        V::store_mask(read & hit, &mut between[c..]);
+        let need = (read & !hit) | (alpha & V::mask(&present[c..]));
+        scalar |= V::bits(need) << c;
     }
     while scalar != 0 {
         let l = scalar.trailing_zeros() as usize;
@@ -307,11 +278,11 @@ fn read_delayed<const N: usize>(
         let Some(h) = lines[l].as_deref_mut() else {
             continue;
         };
-        if read[l] & !hit[l] {
+        if read[l] & !hit[l] != 0 {
             match h.reading_ahead(tq[l]) {
                 (Reading::Held(a, b), _) => (dth[l], dom[l]) = (a, b),
                 (Reading::Between(a, b), ahead) => {
-                    between[l] = true;
+                    between[l] = mask(true);
                     (seg.a_t[l], seg.a_theta[l], seg.a_omega[l]) = (a.t, a.theta, a.omega);
                     (seg.a_alpha[l], seg.a_inv_h[l]) = (a.alpha_right, a.inv_h);
                     (seg.b_t[l], seg.b_theta[l], seg.b_omega[l]) = (b.t, b.theta, b.omega);
@@ -320,8 +291,8 @@ fn read_delayed<const N: usize>(
                 }
             }
         }
-        if on[l] & (k.accel_gain[l] != 0.0) {
-            dalpha[l] = h.alpha_at(t.0[l] - k.delay[l]);
+        if (on[l] != 0) & (k.accel_gain[l] != 0.0) {
+            dalpha[l] = h.alpha_at(t[l] - k.delay[l]);
         }
     }
     let Segments {
@@ -354,124 +325,173 @@ fn read_delayed<const N: usize>(
             inv_h: 0.0,
         };
         let (a, b) = interpolate(&a, &b, tq[l]);
-        if between[l] {
-            (dth[l], dom[l]) = (a, b);
-        }
+        dth[l] = select(between[l], a, dth[l]);
+        dom[l] = select(between[l], b, dom[l]);
     }
     // `Model::torques`' input, once per time.
     for l in 0..N {
         let c = &k.corners;
         let corners = [c[0][l], c[1][l], c[2][l], c[3][l]];
-        accel[l] = trapezoid_mps2(corners, k.slope[l], k.peak[l], t.0[l]);
+        accel[l] = trapezoid_mps2(corners, k.slope[l], k.peak[l], t[l]);
         accel_body[l] = k.facing[l] * accel[l];
     }
-    (out.t, out.right) = (t, right);
 }
 
-/// The model of every lane at (t, side) in state (θ, ω, x), with the delay line's
-/// readings `delayed` there ([`read_delayed`]): [`Model::torques`] lane by lane,
-/// with `full` also the ground force and the XCoM ([`Model::observe`]).
+/// What the model reads of one chunk of lanes (the lanes from `c`): the run
+/// constants ([`Consts`]) and the delay line's readings ([`Delayed`]), loaded once
+/// per step.
+#[derive(Clone, Copy)]
+struct ChunkModel<V: Chunk> {
+    body: Body<V>,
+    damping: V,
+    stiffness: V,
+    gain: V,
+    growth: V,
+    pd_damping: V,
+    accel_gain: V,
+    hold: V,
+    activation: V::Mask,
+    act_frequency: V,
+    act_damping: V,
+    plantar: V,
+    dorsi: V,
+}
+
+impl<V: Chunk> ChunkModel<V> {
+    #[inline(always)]
+    fn load<const N: usize>(k: &Consts<N>, c: usize) -> Self {
+        ChunkModel {
+            body: Body {
+                mass_kg: ld(&k.mass, c),
+                com_height_m: ld(&k.com_height, c),
+                inertia_kgm2: ld(&k.inertia, c),
+                mgl_nm: ld(&k.mgl, c),
+                ml_kgm: ld(&k.ml, c),
+                inv_w0_s: ld::<V, N>(&k.inv_w0, c),
+            },
+            damping: ld(&k.damping, c),
+            stiffness: ld(&k.stiffness, c),
+            gain: ld(&k.gain, c),
+            growth: ld(&k.growth, c),
+            pd_damping: ld(&k.pd_damping, c),
+            accel_gain: ld(&k.accel_gain, c),
+            hold: ld(&k.hold, c),
+            activation: V::mask(&k.activation[c..]),
+            act_frequency: ld(&k.act_frequency, c),
+            act_damping: ld(&k.act_damping, c),
+            plantar: ld(&k.plantar, c),
+            dorsi: ld(&k.dorsi, c),
+        }
+    }
+}
+
+/// [`Delayed`] of one chunk of lanes.
+#[derive(Clone, Copy)]
+struct ChunkDelayed<V: Chunk> {
+    on: V::Mask,
+    read: V::Mask,
+    theta: V,
+    omega: V,
+    alpha: V,
+    accel: V,
+    accel_body: V,
+}
+
+impl<V: Chunk> ChunkDelayed<V> {
+    #[inline(always)]
+    fn load<const N: usize>(d: &Delayed<N>, c: usize) -> Self {
+        ChunkDelayed {
+            on: V::mask(&d.on[c..]),
+            read: V::mask(&d.read[c..]),
+            theta: ld(&d.theta, c),
+            omega: ld(&d.omega, c),
+            alpha: ld(&d.alpha, c),
+            accel: ld(&d.accel, c),
+            accel_body: ld(&d.accel_body, c),
+        }
+    }
+}
+
+/// [`Observation`] of one chunk of lanes.
+#[derive(Clone, Copy)]
+struct ChunkObs<V> {
+    accel: V,
+    accel_body: V,
+    passive: V,
+    active_demand: V,
+    demand: V,
+    muscle: V,
+    ankle: V,
+    alpha: V,
+    fz: V,
+    xcom: V,
+    rate: [V; 3],
+}
+
+/// The model of one chunk of lanes in state (θ, ω, x), with the delay line's
+/// readings `d` at the stage's time and side: [`Model::torques`], with
+/// `DelayedPd::active_torque` for no lean reference, on the chunk; with `full`
+/// also the ground force and the XCoM ([`Model::observe`]; 0 otherwise).
 #[inline(always)]
-fn model_at<const N: usize>(
-    k: &Consts<N>,
-    delayed: &Delayed<N>,
-    (th, om): (L<N>, L<N>),
-    x: &[L<N>; 3],
+fn model<V: Chunk>(
+    m: &ChunkModel<V>,
+    d: &ChunkDelayed<V>,
+    (theta, omega): (V, V),
+    x: &[V; 3],
     full: bool,
-) -> Obs<N> {
-    // sin/cos: the polynomials lane-wise (the long one only when a lane needs
-    // it: mostly none does), the C library for a lane beyond them.
-    let (mut s, mut c) = ([0.0; N], [0.0; N]);
-    let (mut long, mut libm) = (false, false);
-    for l in 0..N {
-        let v = th.0[l];
-        (s[l], c[l]) = sin_cos_short(v);
-        // (`!(<)`: a NaN takes the long branch, as in `dynamics::sin_cos`.)
-        #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        let needs_long = !(v.abs() < POLY_SHORT_MAX_RAD);
-        long |= needs_long;
-        libm |= v.abs() >= POLY_SIN_COS_MAX_RAD;
-    }
-    if long {
-        for l in 0..N {
-            let v = th.0[l];
-            let long = sin_cos_long(v);
-            (s[l], c[l]) = if v.abs() < POLY_SHORT_MAX_RAD {
-                (s[l], c[l])
-            } else {
-                long
-            };
+) -> ChunkObs<V> {
+    let zero = V::splat(0.0);
+    // sin/cos: the short polynomials, unless a lane needs the long ones or the
+    // C library (`dynamics::sin_cos`' branches: mostly no lane does); then
+    // `sin_cos` lane by lane, which takes the short ones where they apply.
+    // (`!(<)`: a NaN leaves them, as in `sin_cos`.)
+    let (mut s, mut c) = sin_cos_short(theta);
+    if V::any(!theta.abs().less(V::splat(POLY_SHORT_MAX_RAD))) {
+        let (mut th, mut sl, mut cl) = ([0.0; 16], [0.0; 16], [0.0; 16]);
+        theta.store(&mut th);
+        for l in 0..V::LANES {
+            (sl[l], cl[l]) = sin_cos(th[l]);
         }
+        (s, c) = (V::load(&sl), V::load(&cl));
     }
-    if libm {
-        for l in 0..N {
-            let v = th.0[l];
-            if v.abs() >= POLY_SIN_COS_MAX_RAD {
-                (s[l], c[l]) = v.sin_cos();
-            }
-        }
-    }
-    // Every field written lane by lane below (no `Default`: its zeroing was a
-    // libc `memset` per call).
-    let (mut accel, mut accel_body, mut passive) = ([0.0; N], [0.0; N], [0.0; N]);
-    let (mut active_demand, mut demand, mut muscle) = ([0.0; N], [0.0; N], [0.0; N]);
-    let (mut ankle, mut alpha, mut fz, mut xcom) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
-    let mut rate = [[0.0; N]; 3];
-    for l in 0..N {
-        let (theta, omega) = (th.0[l], om.0[l]);
-        let x: Inner = [x[0].0[l], x[1].0[l], x[2].0[l]];
-        let (dth, dom) = if delayed.read[l] {
-            (delayed.theta[l], delayed.omega[l])
-        } else {
-            (theta, omega)
-        };
-        // `Model::torques`, with `DelayedPd::active_torque` for no lean reference.
-        let (accel_mps2, accel_body_mps2) = (delayed.accel[l], delayed.accel_body[l]);
-        let passive_nm = k.stiffness[l] * theta + k.damping[l] * omega;
-        let gains = (k.gain[l], k.growth[l], k.pd_damping[l]);
-        let u = pd_command_nm(gains, (dth, dom), 0.0, k.stiffness[l]);
-        let u = if k.accel_gain[l] != 0.0 {
-            u + k.accel_gain[l] * delayed.alpha[l]
-        } else {
-            u
-        };
-        let command = if delayed.on[l] { u } else { k.hold[l] };
-        let (active_demand_nm, inner_rate) = if k.activation[l] {
-            let act = Activation {
-                natural_frequency_radps: k.act_frequency[l],
-                damping_ratio: k.act_damping[l],
-            };
-            let command = clamp(command, -k.dorsi[l], k.plantar[l]);
-            let rate = act.torque_acceleration(command, x[0], x[1]);
-            (x[0], [x[1], rate, 0.0])
-        } else {
-            (command, [0.0; 3])
-        };
-        let demand_nm = passive_nm + active_demand_nm;
-        let muscle_nm = clamp(demand_nm, -k.dorsi[l], k.plantar[l]);
-        let sc = (s[l], c[l]);
-        let body = k.body(l);
-        let ankle_nm = muscle_nm;
-        let alpha_radps2 = angular_acceleration_radps2(&body, sc, accel_body_mps2, ankle_nm);
-        accel[l] = accel_mps2;
-        accel_body[l] = accel_body_mps2;
-        passive[l] = passive_nm;
-        active_demand[l] = active_demand_nm;
-        demand[l] = demand_nm;
-        muscle[l] = muscle_nm;
-        ankle[l] = ankle_nm;
-        alpha[l] = alpha_radps2;
-        if full {
-            fz[l] = vertical_force_n(&body, sc, omega, alpha_radps2);
-            xcom[l] = xcom_m(&body, sc, omega, accel_body_mps2);
-        }
-        for (i, r) in inner_rate.into_iter().enumerate() {
-            rate[i][l] = r;
-        }
-    }
-    Obs {
-        accel,
-        accel_body,
+    let (dth, dom) = (
+        V::select(d.read, d.theta, theta),
+        V::select(d.read, d.omega, omega),
+    );
+    let passive = m.stiffness * theta + m.damping * omega;
+    let u = pd_command_nm(
+        (m.gain, m.growth, m.pd_damping),
+        (dth, dom),
+        zero,
+        m.stiffness,
+    );
+    let u = V::select(m.accel_gain.differs(zero), u + m.accel_gain * d.alpha, u);
+    let command = V::select(d.on, u, m.hold);
+    // The activation dynamics where the lane has them (else the command acts at
+    // once, and the internal state stays at rest).
+    let act = (m.act_frequency, m.act_damping);
+    let rate = torque_acceleration_nmps2(act, clamp(command, -m.dorsi, m.plantar), x[0], x[1]);
+    let active_demand = V::select(m.activation, x[0], command);
+    let rate = [
+        V::select(m.activation, x[1], zero),
+        V::select(m.activation, rate, zero),
+        zero,
+    ];
+    let demand = passive + active_demand;
+    let muscle = clamp(demand, -m.dorsi, m.plantar);
+    let ankle = muscle;
+    let alpha = angular_acceleration_radps2(&m.body, (s, c), d.accel_body, ankle);
+    let (fz, xcom) = if full {
+        (
+            vertical_force_n(&m.body, (s, c), omega, alpha),
+            xcom_m(&m.body, (s, c), omega, d.accel_body),
+        )
+    } else {
+        (zero, zero)
+    };
+    ChunkObs {
+        accel: d.accel,
+        accel_body: d.accel_body,
         passive,
         active_demand,
         demand,
@@ -625,71 +645,107 @@ impl<const N: usize> Now<N> {
     }
 }
 
-/// Three quantities' lanes as lane numbers (not `[T; 3]::map`: on lanes its
-/// closure was not inlined, so it ran outside the lanes' `#[target_feature]`
-/// function, with copies).
-#[inline(always)]
-fn lanes3<const N: usize>(a: &[[f64; N]; 3]) -> [L<N>; 3] {
-    [L(a[0]), L(a[1]), L(a[2])]
-}
-
 /// One step of every lane, from its state `now` to its `t1`, into `end`: RK4 (the
-/// scalar engine's [`rk4_step`], on lanes), the flush of subnormal values, and the
-/// model's left limit at `t1`, as `Run::advance` does before it commits the step.
-/// (`end` is the lanes' next state buffer: the engine swaps it with `now` after the
-/// step, so a quiet lane's state moves without a copy.)
+/// scalar engine's [`rk4_step`], on chunks of lanes), the flush of subnormal
+/// values, and the model's left limit at `t1`, as `Run::advance` does before it
+/// commits the step. (`end` is the lanes' next state buffer: the engine swaps it
+/// with `now` after the step, so a quiet lane's state moves without a copy.)
 #[inline(always)]
-pub fn step<const N: usize>(
+pub fn step<V: Chunk, const N: usize>(
     k: &Consts<N>,
     lines: &mut Lines<N>,
     window: &mut Window<N>,
     now: &Now<N>,
-    t1: L<N>,
+    t1: &[f64; N],
     end: &mut Now<N>,
 ) {
-    // The readings of the last time and side read (a NaN time: none yet).
-    let mut delayed = Delayed {
-        t: L([f64::NAN; N]),
-        right: false,
-        on: [false; N],
-        read: [false; N],
-        theta: [0.0; N],
-        omega: [0.0; N],
-        alpha: [0.0; N],
-        accel: [0.0; N],
-        accel_body: [0.0; N],
-    };
+    // (Known at compile time; `drive_avx512` instantiates the chunks it does not
+    // take too, so this cannot be a `const` assertion.)
+    assert!(N.is_multiple_of(V::LANES) && V::LANES <= 16, "whole chunks of lanes");
+    // The delay line's two readings, in the scalar engine's order: the middle
+    // (RK4's `midpoint`, to the bit) from the right, then the end from the left.
+    let mut tm = [0.0; N];
+    for l in 0..N {
+        tm[l] = midpoint(now.t[l], t1[l]);
+    }
+    // (An empty lane has no delay line.)
+    let mut present = [0u64; N];
+    for l in 0..N {
+        present[l] = mask(lines[l].is_some());
+    }
+    let (mut mid, mut at_end) = (Delayed::default(), Delayed::default());
+    read_delayed::<V, N>(k, lines, window, &present, &tm, true, &mut mid);
+    read_delayed::<V, N>(k, lines, window, &present, t1, false, &mut at_end);
+    for c in (0..N).step_by(V::LANES) {
+        chunk_step::<V, N>(k, (&mid, &at_end), now, t1, end, c);
+    }
+}
+
+/// The chunk of lanes from `c` of `a`. (Functions, not closures: a closure was
+/// not inlined, so its vector instructions became calls.)
+#[inline(always)]
+fn ld<V: Chunk, const N: usize>(a: &[f64; N], c: usize) -> V {
+    V::load(&a[c..])
+}
+
+/// [`ld`] of three quantities.
+#[inline(always)]
+fn ld3<V: Chunk, const N: usize>(a: &[[f64; N]; 3], c: usize) -> [V; 3] {
+    [ld(&a[0], c), ld(&a[1], c), ld(&a[2], c)]
+}
+
+/// `v` into the chunk of lanes from `c` of `a`.
+#[inline(always)]
+fn st<V: Chunk, const N: usize>(v: V, a: &mut [f64; N], c: usize) {
+    v.store(&mut a[c..]);
+}
+
+/// [`step`] for the chunk of lanes from `c`.
+#[inline(always)]
+fn chunk_step<V: Chunk, const N: usize>(
+    k: &Consts<N>,
+    (mid, at_end): (&Delayed<N>, &Delayed<N>),
+    now: &Now<N>,
+    t1: &[f64; N],
+    end: &mut Now<N>,
+    c: usize,
+) {
+    let m = ChunkModel::<V>::load(k, c);
+    let (dm, de) = (ChunkDelayed::load(mid, c), ChunkDelayed::load(at_end, c));
     let (th1, om1, x1) = rk4_step(
-        L(now.t),
-        t1,
-        (L(now.theta), L(now.omega)),
-        lanes3(&now.inner),
-        (L(now.obs.alpha), lanes3(&now.obs.rate)),
+        ld(&now.t, c),
+        ld(t1, c),
+        (ld(&now.theta, c), ld(&now.omega, c)),
+        ld3(&now.inner, c),
+        (ld(&now.obs.alpha, c), ld3(&now.obs.rate, c)),
+        // (The stages from the right are the middle's, the one from the left the
+        // end's.)
         #[inline(always)]
-        |tt, side, th, om, x| {
-            let right = side == Side::Right;
-            if !delayed.at(tt, right) {
-                read_delayed(k, lines, window, tt, right, &mut delayed);
-            }
-            let o = model_at(k, &delayed, (th, om), x, false);
-            (L(o.alpha), lanes3(&o.rate))
+        |_, side, th, om, x| {
+            let d = if side == Side::Right { &dm } else { &de };
+            let o = model(&m, d, (th, om), x, false);
+            (o.alpha, o.rate)
         },
     );
-    let fl = |v: L<N>| {
-        let mut r = v.0;
-        for x in &mut r {
-            *x = flush(*x);
-        }
-        L(r)
-    };
-    let (th1, om1) = (fl(th1), fl(om1));
-    let x1 = [fl(x1[0]), fl(x1[1]), fl(x1[2])];
-    // The last stage read the delay line at (t1, left) already; nothing was
-    // pushed to it since.
-    if !delayed.at(t1, false) {
-        read_delayed(k, lines, window, t1, false, &mut delayed);
+    let (th1, om1) = (flush(th1), flush(om1));
+    let x1 = [flush(x1[0]), flush(x1[1]), flush(x1[2])];
+    let o = model(&m, &de, (th1, om1), &x1, true);
+    st(ld::<V, N>(t1, c), &mut end.t, c);
+    st(th1, &mut end.theta, c);
+    st(om1, &mut end.omega, c);
+    for (i, (x, r)) in x1.into_iter().zip(o.rate).enumerate() {
+        st(x, &mut end.inner[i], c);
+        st(r, &mut end.obs.rate[i], c);
     }
-    end.obs = model_at(k, &delayed, (th1, om1), &x1, true);
-    (end.t, end.theta, end.omega) = (t1.0, th1.0, om1.0);
-    end.inner = [x1[0].0, x1[1].0, x1[2].0];
+    let e = &mut end.obs;
+    st(o.accel, &mut e.accel, c);
+    st(o.accel_body, &mut e.accel_body, c);
+    st(o.passive, &mut e.passive, c);
+    st(o.active_demand, &mut e.active_demand, c);
+    st(o.demand, &mut e.demand, c);
+    st(o.muscle, &mut e.muscle, c);
+    st(o.ankle, &mut e.ankle, c);
+    st(o.alpha, &mut e.alpha, c);
+    st(o.fz, &mut e.fz, c);
+    st(o.xcom, &mut e.xcom, c);
 }

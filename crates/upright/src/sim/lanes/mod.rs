@@ -29,6 +29,7 @@ mod book;
 mod clock;
 mod kernel;
 mod mask;
+mod vector;
 mod window;
 
 use crate::model::scenario::Scenario;
@@ -40,8 +41,9 @@ use crate::sim::recorder::Rows;
 use crate::sim::simulation::{simulate_with, Run, RunHooks, RunOptions, StopRule, Workspace};
 use book::Book;
 use clock::Clock;
-use kernel::{covers, Consts, Lines, Now, L};
+use kernel::{covers, Consts, Lines, Now};
 use std::sync::atomic::AtomicBool;
+use vector::Chunk;
 
 /// Which instruction set the lane engine runs on, or none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -259,29 +261,34 @@ fn dispatch<const N: usize>(isa: Lanes, args: Args) -> usize {
         Lanes::Avx512 => unsafe { drive_avx512::<N>(args) },
         #[cfg(target_arch = "x86_64")]
         Lanes::Avx2 => unsafe { drive_avx2::<N>(args) },
-        _ => drive::<N>(args),
+        _ => drive::<N, vector::L<N>>(args),
     }
 }
 
-/// [`drive`] compiled for AVX-512F.
+/// [`drive`] compiled for AVX-512F, on chunks of eight lanes (of four, in AVX2
+/// registers, for a lane count that is not a multiple of eight).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn drive_avx512<const N: usize>(args: Args) -> usize {
-    drive::<N>(args)
+    if N.is_multiple_of(vector::Z8::LANES) {
+        drive::<N, vector::Z8>(args)
+    } else {
+        drive::<N, vector::Y4>(args)
+    }
 }
 
-/// [`drive`] compiled for AVX2 (no FMA: the scalar engine has none, and Rust never
-/// contracts on its own anyway).
+/// [`drive`] compiled for AVX2, on chunks of four lanes (no FMA: the scalar engine
+/// has none, and Rust never contracts on its own anyway).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn drive_avx2<const N: usize>(args: Args) -> usize {
-    drive::<N>(args)
+    drive::<N, vector::Y4>(args)
 }
 
 /// The engine: fills the lanes with runs, steps them together, refills a lane as
 /// its run ends.
 #[inline(always)]
-fn drive<const N: usize>(mut args: Args) -> usize {
+fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
     let scenarios = args.scenarios;
     let (stop, cancel) = (args.stop, args.cancel);
     let mut runs: [Option<(usize, Run)>; N] = std::array::from_fn(|_| None);
@@ -379,7 +386,7 @@ fn drive<const N: usize>(mut args: Args) -> usize {
         let mut lines: Lines<N> = runs
             .each_mut()
             .map(|r| r.as_mut().map(|(_, run)| &mut run.history));
-        kernel::step(&k, &mut lines, &mut window, now, L(t1), next_now);
+        kernel::step::<V, N>(&k, &mut lines, &mut window, now, &t1, next_now);
         let end = &*next_now;
         // A breakpoint's right limit that equals the left one needs no scalar
         // step.

@@ -101,7 +101,7 @@ impl<const N: usize> Window<N> {
     /// Which lanes' queries `tq` fall in their windows (see the module's
     /// documentation), and the segment each of those falls in.
     #[inline(always)]
-    pub fn find(&self, tq: &[f64; N]) -> ([bool; N], Segments<N>) {
+    pub fn find(&self, tq: &[f64; N]) -> ([u64; N], Segments<N>) {
         let w = self;
         // Segment 0 in every lane, replaced by the later one a query falls in.
         let mut s = Segments {
@@ -115,7 +115,7 @@ impl<const N: usize> Window<N> {
             b_omega: w.omega[1],
             b_alpha: w.alpha_left[1],
         };
-        let mut hit = [false; N];
+        let mut hit = [0u64; N];
         for l in 0..N {
             let q = tq[l];
             // Segment 0 strictly after its start, the others from theirs; they
@@ -135,7 +135,7 @@ impl<const N: usize> Window<N> {
                 s.b_omega[l] = select(m, w.omega[i + 1][l], s.b_omega[l]);
                 s.b_alpha[l] = select(m, w.alpha_left[i + 1][l], s.b_alpha[l]);
             }
-            hit[l] = any != 0;
+            hit[l] = any;
         }
         (hit, s)
     }
@@ -189,8 +189,11 @@ mod tests {
             window.fill(1, &nodes[start..]);
             for &q in &queries {
                 let (hit, s) = window.find(&[f64::NAN, q, f64::NAN, f64::NAN]);
-                assert!(!hit[0] && !hit[2] && !hit[3], "an empty window hit");
-                if !hit[1] {
+                assert!(
+                    hit[0] == 0 && hit[2] == 0 && hit[3] == 0,
+                    "an empty window hit"
+                );
+                if hit[1] == 0 {
                     continue;
                 }
                 hits += 1;
@@ -214,7 +217,7 @@ mod tests {
         // A query on the first node's time holds it: no window hits there.
         let mut window = Window::<4>::default();
         window.fill(0, &nodes);
-        assert!(!window.find(&[0.0; 4]).0[0]);
+        assert_eq!(window.find(&[0.0; 4]).0[0], 0);
         assert!(matches!(h.reading(0.0), Reading::Held(..)));
     }
 }
