@@ -187,16 +187,20 @@ pub(crate) fn pd_command_nm<R: Real>(
 ) -> R {
     let zero = R::splat(0.0);
     let error = theta_delayed_rad - reference_rad;
-    let gain = R::select(
+    let gain = R::pick(
         growth_per_rad.differs(zero),
-        gain_nm_per_rad * (R::splat(1.0) + growth_per_rad * error.abs()),
-        gain_nm_per_rad,
+        #[inline(always)]
+        || gain_nm_per_rad * (R::splat(1.0) + growth_per_rad * error.abs()),
+        #[inline(always)]
+        || gain_nm_per_rad,
     );
     let u = gain * error + damping_nms_per_rad * omega_delayed_radps;
-    R::select(
+    R::pick(
         reference_rad.differs(zero),
-        u - passive_stiffness_nm_per_rad * reference_rad,
-        u,
+        #[inline(always)]
+        || u - passive_stiffness_nm_per_rad * reference_rad,
+        #[inline(always)]
+        || u,
     )
 }
 

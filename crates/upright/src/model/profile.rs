@@ -345,9 +345,31 @@ impl CompiledProfile<'_> {
 #[inline(always)]
 pub(crate) fn trapezoid_mps2<R: Real>([t0, t1, t2, t3]: [R; 4], slope: R, peak: R, t: R) -> R {
     // Outside, else rising, else the plateau, else falling: the first that holds.
-    let v = R::select(t.at_most(t2), peak, slope * (t3 - t));
-    let v = R::select(t.less(t1), slope * (t - t0), v);
-    R::select(t.at_most(t0) | t.at_least(t3), R::splat(0.0), v)
+    // (`#[inline(always)]`: in the lanes' `#[target_feature]` code a closure left
+    // to itself was not inlined.)
+    R::pick(
+        t.at_most(t0) | t.at_least(t3),
+        #[inline(always)]
+        || R::splat(0.0),
+        #[inline(always)]
+        || {
+            R::pick(
+                t.less(t1),
+                #[inline(always)]
+                || slope * (t - t0),
+                #[inline(always)]
+                || {
+                    R::pick(
+                        t.at_most(t2),
+                        #[inline(always)]
+                        || peak,
+                        #[inline(always)]
+                        || slope * (t3 - t),
+                    )
+                },
+            )
+        },
+    )
 }
 
 /// A vehicle acceleration profile.

@@ -40,6 +40,12 @@ pub trait Real:
     fn differs(self, o: Self) -> Self::Mask;
     /// `a` where `m`, `b` elsewhere, bit for bit.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// [`Real::select`] of `a()` and `b()`: on one number the branch, which
+    /// evaluates only its side (the scalar engine's code as it was); on lanes both.
+    #[inline(always)]
+    fn pick(m: Self::Mask, a: impl FnOnce() -> Self, b: impl FnOnce() -> Self) -> Self {
+        Self::select(m, a(), b())
+    }
 }
 
 impl Real for f64 {
@@ -82,6 +88,14 @@ impl Real for f64 {
             a
         } else {
             b
+        }
+    }
+    #[inline(always)]
+    fn pick(m: bool, a: impl FnOnce() -> f64, b: impl FnOnce() -> f64) -> f64 {
+        if m {
+            a()
+        } else {
+            b()
         }
     }
 }

@@ -458,7 +458,13 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
 /// rad (docs/model.md, "Numerical method").
 #[inline(always)]
 pub(crate) fn flush<R: Real>(v: R) -> R {
-    R::select(v.abs().less(R::splat(f64::MIN_POSITIVE)), R::splat(0.0), v)
+    R::pick(
+        v.abs().less(R::splat(f64::MIN_POSITIVE)),
+        #[inline(always)]
+        || R::splat(0.0),
+        #[inline(always)]
+        || v,
+    )
 }
 
 impl State {

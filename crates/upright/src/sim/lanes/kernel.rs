@@ -328,12 +328,13 @@ fn read_delayed<V: Chunk, const N: usize>(
         dth[l] = select(between[l], a, dth[l]);
         dom[l] = select(between[l], b, dom[l]);
     }
-    // `Model::torques`' input, once per time.
-    for l in 0..N {
-        let c = &k.corners;
-        let corners = [c[0][l], c[1][l], c[2][l], c[3][l]];
-        accel[l] = trapezoid_mps2(corners, k.slope[l], k.peak[l], t[l]);
-        accel_body[l] = k.facing[l] * accel[l];
+    // `Model::torques`' input, once per time, chunk by chunk.
+    for c in (0..N).step_by(V::LANES) {
+        let kc = &k.corners;
+        let corners: [V; 4] = [ld(&kc[0], c), ld(&kc[1], c), ld(&kc[2], c), ld(&kc[3], c)];
+        let a: V = trapezoid_mps2(corners, ld(&k.slope, c), ld(&k.peak, c), ld(t, c));
+        st(a, accel, c);
+        st(ld::<V, N>(&k.facing, c) * a, accel_body, c);
     }
 }
 
@@ -661,7 +662,10 @@ pub fn step<V: Chunk, const N: usize>(
 ) {
     // (Known at compile time; `drive_avx512` instantiates the chunks it does not
     // take too, so this cannot be a `const` assertion.)
-    assert!(N.is_multiple_of(V::LANES) && V::LANES <= 16, "whole chunks of lanes");
+    assert!(
+        N.is_multiple_of(V::LANES) && V::LANES <= 16,
+        "whole chunks of lanes"
+    );
     // The delay line's two readings, in the scalar engine's order: the middle
     // (RK4's `midpoint`, to the bit) from the right, then the end from the left.
     let mut tm = [0.0; N];
