@@ -98,10 +98,22 @@ impl History {
 
     /// Appends a node; times must increase.
     pub fn push(&mut self, node: Node) {
+        self.push_with(node, true);
+    }
+
+    /// [`History::push`], with `cache_inv_h` whether the previous node keeps 1/h
+    /// of the segment the new one closes, which [`interpolate`] otherwise
+    /// computes from the same two times (the same bits either way): a scalar
+    /// reading saves a division, a lane reading, which computes both, nothing, so
+    /// the lane engine does not pay for it.
+    #[inline(always)]
+    pub(crate) fn push_with(&mut self, node: Node, cache_inv_h: bool) {
         self.last_read = None;
         if let Some(prev) = self.nodes.last_mut() {
             debug_assert!(prev.t < node.t);
-            prev.inv_h = 1.0 / (node.t - prev.t);
+            if cache_inv_h {
+                prev.inv_h = 1.0 / (node.t - prev.t);
+            }
         }
         self.nodes.push(node);
     }

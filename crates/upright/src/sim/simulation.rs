@@ -322,7 +322,7 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
         let (t0, x0, dx0) = (now.t, now.inner, now.obs.inner_rate);
         now.obs = obs;
         (now.t, now.theta, now.omega, now.inner) = (t1, th1, om1, x1);
-        let end = self.push_node(t0, (t1, th1, om1, obs.alpha_radps2));
+        let end = self.push_node(t0, (t1, th1, om1, obs.alpha_radps2), true);
         Step {
             start,
             end,
@@ -336,12 +336,14 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
     /// The delay line's node at the end of a step from `t0`: (t1, θ, ω, θ̈ there)
     /// appended (returned), and what no later query reaches forgotten. Only that:
     /// [`Run::commit`] also makes it the state; the lane engine, which keeps the
-    /// state of a quiet step in its lanes, calls this alone.
+    /// state of a quiet step in its lanes, calls this alone, with `cache_inv_h`
+    /// false ([`History::push_with`]: its readings compute 1/h lane-wise anyway).
     #[inline(always)]
     pub(crate) fn push_node(
         &mut self,
         t0: f64,
         (t1, th1, om1, alpha): (f64, f64, f64, f64),
+        cache_inv_h: bool,
     ) -> Node {
         let end = Node {
             t: t1,
@@ -351,7 +353,7 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
             alpha_right: alpha,
             inv_h: 0.0,
         };
-        self.history.push(end);
+        self.history.push_with(end, cache_inv_h);
         self.history.forget_before(t0 - self.s.controller.delay_s());
         end
     }

@@ -407,7 +407,7 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
                 // `book.quiet` did the bookkeeping, the swap below moves the
                 // state; only the delay line's node is the run's.
                 let node = (t1[l], end.theta[l], end.omega[l], end.obs.alpha[l]);
-                run.push_node(now.t[l], node);
+                run.push_node(now.t[l], node, false);
                 clock.quiet(l);
                 continue;
             }
