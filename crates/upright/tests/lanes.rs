@@ -459,3 +459,65 @@ fn every_path_runs_at_a_compiled_lane_count() {
         assert_eq!(upright::batch::Engine::new(lanes).width, w);
     }
 }
+
+/// Protects the chunks' per-lane choices where one chunk holds lanes that choose
+/// differently, in a fixed batch rather than by chance: swings past 0.25 rad (the
+/// long sin/cos polynomial) and past 0.8 rad (the C library) beside small ones,
+/// activation dynamics beside none, acceleration feedback beside none, cycling
+/// through every lane of every chunk at every lane count.
+#[test]
+fn lanes_equal_the_scalar_engine_with_mixed_chunks() {
+    // The large free oscillation (no criteria, a stiff ankle), with a delayed-PD
+    // controller of zero gains so the lanes take it, from 0.3 rad and 0.9 rad.
+    let swing = |theta_rad: f64| -> Scenario {
+        let mut s = reference::large_oscillation();
+        let mut c = reference::delayed_pd_balanced().controller;
+        if let Controller::DelayedPd(pd) = &mut c {
+            (pd.gain_nm_per_rad, pd.damping_nms_per_rad) = (0.0, 0.0);
+        }
+        s.controller = c;
+        s.profile = Profile::Trapezoid(Trapezoid {
+            onset_s: 0.5,
+            jerk_mps3: 5.0,
+            peak_mps2: -0.5,
+            hold_s: 0.5,
+        });
+        s.initial.theta_rad = theta_rad;
+        s
+    };
+    let kinds = |k: usize| -> Scenario {
+        match k % 6 {
+            0 => swing(0.3),
+            1 => swing(0.9),
+            2 => {
+                let mut s = reference::delayed_pd_balanced();
+                if let Controller::DelayedPd(pd) = &mut s.controller {
+                    pd.activation = None;
+                }
+                s
+            }
+            3 => {
+                let mut s = reference::delayed_pd_balanced();
+                if let Controller::DelayedPd(pd) = &mut s.controller {
+                    pd.activation = Some(Activation {
+                        natural_frequency_radps: 12.0,
+                        damping_ratio: 0.7,
+                    });
+                }
+                s
+            }
+            4 => {
+                let mut s = reference::delayed_pd_balanced();
+                if let Controller::DelayedPd(pd) = &mut s.controller {
+                    pd.accel_gain_nms2_per_rad = 3.0;
+                }
+                s
+            }
+            _ => Scenario::builtin_default(),
+        }
+    };
+    let scenarios: Vec<Scenario> = (0..60).map(kinds).collect();
+    for stop in [StopRule::FootOff, StopRule::AllCriteria] {
+        check_all(&scenarios, stop, 60);
+    }
+}

@@ -2,15 +2,27 @@
 //! or a chunk of lanes of them (the lane engine's vector registers,
 //! `crate::sim::lanes::vector`), where every operation is the `f64` one lane by
 //! lane. One source for both engines, so they do the same operations in the same
-//! order and give the same bits: no fused multiply-add, comparisons with the
-//! `f64` operators' NaN rules, and a branch written as a [`Real::select`] of both
-//! sides (which, on one number, is the branch).
+//! order and give the same bits (a NaN counting as one NaN: Rust leaves the sign
+//! and payload of a NaN result open): no fused multiply-add, comparisons with the
+//! `f64` operators' NaN rules, and a branch written as a [`Real::select`] or
+//! [`Real::pick`] of both sides (which, on one number, is the branch). The trait
+//! is sealed: the lane engine's chunk types and `f64` are its only numbers.
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
+mod sealed {
+    /// Implemented by [`super::Real`]'s numbers only (public, unnameable outside
+    /// the crate: the sealed-trait pattern).
+    #[allow(unnameable_types)]
+    pub trait Sealed {}
+    impl Sealed for f64 {}
+}
+pub(crate) use sealed::Sealed;
+
 /// One number, or lanes of numbers; see the module's documentation.
 pub trait Real:
-    Copy
+    Sealed
+    + Copy
     + Add<Output = Self>
     + Sub<Output = Self>
     + Mul<Output = Self>

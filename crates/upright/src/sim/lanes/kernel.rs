@@ -3,8 +3,9 @@
 //! engine's: the same shared functions, written over [`Real`], run on chunks of
 //! lanes in vector registers ([`Chunk`]: no FMA, the `f64` comparisons, selects
 //! for branches). What is not arithmetic stays scalar per lane: the delay-line
-//! lookups (twice per step, see [`Delayed`]) and the C library's sin/cos beyond
-//! the polynomials' range.
+//! lookups that miss the window (see [`Delayed`]), and sin/cos for every lane of a
+//! chunk in which some lane is past the short polynomials' range
+//! (`dynamics::sin_cos`: the long polynomials, or the C library).
 
 use crate::model::controller::{clamp, pd_command_nm, torque_acceleration_nmps2};
 use crate::model::controller::{Activation, Controller};

@@ -3,8 +3,8 @@
 //! Each lane holds one scalar [`Run`] (its own time, step schedule, breakpoints,
 //! delay line, criteria and peaks). Per step, every lane's RK4 step and the model
 //! at its end are computed at once by the lane kernel (`kernel::step`, the scalar
-//! engine's arithmetic lane by lane, in loops the compiler vectorises for the
-//! instruction set chosen at run time); then `book::Book::quiet` tells, for all
+//! engine's arithmetic lane by lane, on chunks of lanes in the vector registers of
+//! the instruction set chosen at run time, `vector`); then `book::Book::quiet` tells, for all
 //! lanes at once, which steps are quiet (nothing to locate, no breakpoint that
 //! needs the model's right limit, no fall, not the first step) and does their
 //! bookkeeping lane-wise (the criteria's signals, the peaks; the state stays in
@@ -29,6 +29,8 @@ mod book;
 mod clock;
 mod kernel;
 mod mask;
+#[cfg(test)]
+mod shared_tests;
 mod vector;
 mod window;
 
@@ -122,7 +124,11 @@ impl Lanes {
     pub fn supported(self) -> bool {
         match self {
             #[cfg(target_arch = "x86_64")]
-            Lanes::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            // (The AVX-512 path also runs four-lane chunks in AVX2 registers.)
+            Lanes::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx2")
+            }
             #[cfg(target_arch = "x86_64")]
             Lanes::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
             #[cfg(not(target_arch = "x86_64"))]

@@ -3,7 +3,8 @@
 //! one), or an array of them in plain Rust (`L`, the portable path). Every
 //! operation is the `f64` one lane by lane (no fused multiply-add, the `f64`
 //! operators' comparisons), so the shared physics gives the scalar engine's bits
-//! on every chunk. The kernel keeps its lanes' quantities in arrays and computes a
+//! on every chunk (a NaN counting as one NaN: Rust leaves the sign and payload of
+//! a NaN result open, and every output prints it as `NaN`). The kernel keeps its lanes' quantities in arrays and computes a
 //! step chunk by chunk ([`Chunk::load`], [`Chunk::store`]): within a chunk every
 //! value stays in a register, where arrays of 16 lanes spilled to the stack
 //! between the model's evaluations.
@@ -12,7 +13,7 @@
 //! functions for their instruction set, which run only where it was detected
 //! (`super::Lanes::resolve`): their methods use its instructions.
 
-use crate::sim::real::Real;
+use crate::sim::real::{Real, Sealed};
 use std::ops::{Neg, Not};
 
 /// A chunk of lanes; see the module's documentation.
@@ -108,6 +109,8 @@ fn lanewise<const N: usize>(a: L<N>, b: L<N>, f: impl Fn(f64, f64) -> bool) -> M
     M(m)
 }
 
+impl<const N: usize> Sealed for L<N> {}
+
 impl<const N: usize> Real for L<N> {
     type Mask = M<N>;
     #[inline(always)]
@@ -200,14 +203,15 @@ pub use x86::{Y4, Z8};
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::Chunk;
-    use crate::sim::real::Real;
+    use crate::sim::real::{Real, Sealed};
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
     // SAFETY (every `unsafe` block below): `Z8` is made only in functions compiled
-    // for AVX-512F and `Y4` only in functions compiled for AVX2, which run only
-    // where the instruction set was detected (the module's documentation); the
-    // loads and stores are within the slices, whose lengths are checked first.
+    // for AVX-512F and `Y4` only in functions compiled for AVX2 or AVX-512F
+    // (which implies AVX2; `Lanes::supported` checks both), which run only where
+    // the instruction set was detected (the module's documentation); the loads
+    // and stores are within the slices, whose lengths are checked first.
 
     /// Eight lanes in an AVX-512 register.
     #[derive(Clone, Copy)]
@@ -277,6 +281,9 @@ mod x86 {
             }
         }
     }
+
+    impl Sealed for Z8 {}
+    impl Sealed for Y4 {}
 
     impl Real for Z8 {
         /// One bit per lane (an AVX-512 mask register).
@@ -445,6 +452,47 @@ mod tests {
             if is_x86_feature_detected!("avx512f") {
                 // SAFETY: AVX-512F was detected.
                 unsafe { check_avx512(&a, &b) };
+            }
+        }
+    }
+
+    /// Protects the soundness of the chunks' raw loads and stores: a slice too
+    /// short for a chunk panics before any pointer is used.
+    #[test]
+    fn a_slice_too_short_for_a_chunk_panics() {
+        fn panics(f: impl FnOnce()) -> bool {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).is_err()
+        }
+        #[inline(always)]
+        fn short_slices_panic<V: Chunk>() -> bool {
+            let (a, w) = ([1.0; 16], [0u64; 16]);
+            let n = V::LANES - 1;
+            panics(|| {
+                let _ = V::load(&a[..n]);
+            }) && panics(|| V::splat(1.0).store(&mut [0.0; 16][..n]))
+                && panics(|| {
+                    let _ = V::bits(V::mask(&w[..n]));
+                })
+                && panics(|| V::store_mask(V::mask(&w), &mut [0; 16][..n]))
+        }
+        assert!(short_slices_panic::<L<4>>());
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2")]
+            unsafe fn avx2() -> bool {
+                short_slices_panic::<Y4>()
+            }
+            #[target_feature(enable = "avx512f")]
+            unsafe fn avx512() -> bool {
+                short_slices_panic::<Z8>()
+            }
+            if is_x86_feature_detected!("avx2") {
+                // SAFETY: AVX2 was detected.
+                assert!(unsafe { avx2() });
+            }
+            if is_x86_feature_detected!("avx512f") {
+                // SAFETY: AVX-512F was detected.
+                assert!(unsafe { avx512() });
             }
         }
     }
