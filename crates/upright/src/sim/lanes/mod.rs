@@ -50,8 +50,9 @@ use vector::Chunk;
 /// Which instruction set the lane engine runs on, or none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Lanes {
-    /// The widest this machine supports: AVX-512, else AVX2, else the scalar
-    /// engine (the portable kernel is slower than it: docs/performance.md).
+    /// The widest this machine supports: AVX-512, else AVX2, else the portable
+    /// kernel (since session 9 faster than the scalar engine on this machine's
+    /// baseline x86-64: docs/performance.md).
     #[default]
     Auto,
     /// The kernel compiled for AVX-512F (x86-64).
@@ -144,19 +145,19 @@ impl Lanes {
             Lanes::Auto => [Lanes::Avx512, Lanes::Avx2]
                 .into_iter()
                 .find(|l| l.supported())
-                .unwrap_or(Lanes::Off),
+                .unwrap_or(Lanes::Portable),
             l if l.supported() => l,
             _ => Lanes::Portable,
         }
     }
 
     /// The lane count batches use on this path ([`Lanes::resolve`]d first): the
-    /// fastest one measured here (docs/performance.md, "Session 8": criterion's
+    /// fastest one measured here (docs/performance.md, "Session 9": criterion's
     /// `lanes` bench, 1,024 cases an iteration, in cases/s at 4, 8 and 16 lanes;
-    /// hard braking to foot-off and gentle braking over 5 s): AVX-512 16 (112k,
-    /// 163k, 186k; 22k, 37k, 42k), AVX2 8 (153k, 157k, 128k; 34k, 37k, 28k),
-    /// portable 4 (101k, 93k, 82k; 23k, 21k, 20k). The results are the same at
-    /// every count, to the bit.
+    /// hard braking to foot-off and gentle braking over 5 s): AVX-512 16 (123k,
+    /// 184k, 226k; 25k, 40k, 54k), AVX2 8 (174k, 178k, 176k; 38k, 40k, 37k),
+    /// portable 4 (116k, 99k, 74k; 23k, 22k, 14k; the scalar engine 105k, 20k). The
+    /// results are the same at every count, to the bit.
     pub fn default_width(self) -> usize {
         match self.resolve() {
             Lanes::Avx512 => 16,
