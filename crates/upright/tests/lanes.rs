@@ -200,12 +200,29 @@ fn lanes(
         .collect()
 }
 
+/// Paths a run of these tests must check, named in this environment variable
+/// (`avx512,avx2`, `UPRIGHT_LANES`' names): unset, the tests check the paths
+/// the machine has and skip the others silently; set, a machine without one of
+/// them fails instead of passing on fewer paths.
+const REQUIRE_PATHS_ENV: &str = "UPRIGHT_TEST_REQUIRE_LANES";
+
 /// Every path against the scalar engine, case by case, with the scenario in the
 /// failure message; at least `covered` cases must have run in the lanes.
 fn check_all(scenarios: &[Scenario], stop: StopRule, covered: usize) -> usize {
     let expected = scalar(scenarios, stop);
     let mut checked = 0;
-    for path in Lanes::paths() {
+    let paths = Lanes::paths();
+    if let Ok(required) = std::env::var(REQUIRE_PATHS_ENV) {
+        for name in required.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+            assert!(
+                paths.iter().any(|p| p.name() == name),
+                "{REQUIRE_PATHS_ENV} requires the {name} path, which this machine lacks \
+                 (it has {:?}); fix: run on a machine with it, or leave {name} out",
+                paths.iter().map(|p| p.name()).collect::<Vec<_>>()
+            );
+        }
+    }
+    for path in paths {
         for width in upright::sim::LANE_WIDTHS {
             let got = lanes(path, width, scenarios, stop, covered);
             for (i, (a, b)) in expected.iter().zip(&got).enumerate() {
