@@ -4,10 +4,11 @@
 //! operation is the `f64` one lane by lane (no fused multiply-add, the `f64`
 //! operators' comparisons), so the shared physics gives the scalar engine's bits
 //! on every chunk (a NaN counting as one NaN: Rust leaves the sign and payload of
-//! a NaN result open, and every output prints it as `NaN`). The kernel keeps its lanes' quantities in arrays and computes a
-//! step chunk by chunk ([`Chunk::load`], [`Chunk::store`]): within a chunk every
-//! value stays in a register, where arrays of 16 lanes spilled to the stack
-//! between the model's evaluations.
+//! a NaN result open, and every output prints it as `NaN`). The kernel keeps its
+//! lanes' quantities in arrays and computes a step chunk by chunk
+//! ([`Chunk::load`], [`Chunk::store`]): within a chunk every value stays in a
+//! register, where arrays of 16 lanes spilled to the stack between the model's
+//! evaluations.
 //!
 //! `Z8` and `Y4` are made only inside the lane engine's `#[target_feature]`
 //! functions for their instruction set, which run only where it was detected
@@ -53,20 +54,20 @@ mod lane_ops {
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Sub};
 
     macro_rules! lane_op {
-    ($t:ident, $tr:ident, $f:ident, $op:tt) => {
-        impl<const N: usize> $tr for $t<N> {
-            type Output = $t<N>;
-            #[inline(always)]
-            fn $f(self, o: $t<N>) -> $t<N> {
-                let mut r = self.0;
-                for (r, o) in r.iter_mut().zip(o.0) {
-                    *r = *r $op o;
+        ($t:ident, $tr:ident, $f:ident, $op:tt) => {
+            impl<const N: usize> $tr for $t<N> {
+                type Output = $t<N>;
+                #[inline(always)]
+                fn $f(self, o: $t<N>) -> $t<N> {
+                    let mut r = self.0;
+                    for (r, o) in r.iter_mut().zip(o.0) {
+                        *r = *r $op o;
+                    }
+                    $t(r)
                 }
-                $t(r)
             }
-        }
-    };
-}
+        };
+    }
     lane_op!(L, Add, add, +);
     lane_op!(L, Sub, sub, -);
     lane_op!(L, Mul, mul, *);
