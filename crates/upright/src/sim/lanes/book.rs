@@ -3,16 +3,16 @@
 //! whether a step needs the scalar bookkeeping ([`crate::sim::simulation::Run::after_step`])
 //! at all.
 //!
-//! Most steps are *quiet*: the state is sane, no signal of a criterion still to
-//! fire reached zero, the step does not end on a breakpoint where the model's
-//! right limit may differ from its left one (`Consts::right_limit_is_left`: at
-//! one where it cannot, `Run::after_step` only redoes the quiet bookkeeping on
-//! the same values), the body is short of 90° with the feet loaded, and it is not
-//! the run's first step (where the quiet start may be skipped). For such a step `Run::after_step` would only store the
-//! criteria's signals at the step's end ([`crate::sim::events::Watch::step`]) and
-//! widen the peaks ([`crate::sim::recorder::PeakTracker::include`]); [`Book::quiet`]
-//! does exactly that for every lane at once, with the same expressions and
-//! compares. Every other step runs the scalar `after_step` for its lane only.
+//! Most steps are *quiet*: the state is sane, no signal of a criterion still to fire
+//! reached zero, the step does not end on a breakpoint where the model's right limit
+//! may differ from its left one (`Consts::right_limit_is_left`: at one where it cannot,
+//! `Run::after_step` only redoes the quiet bookkeeping on the same values), the body is
+//! short of 90° with the feet loaded, and it is not the run's first step (where the
+//! quiet start may be skipped). For such a step `Run::after_step` would only store the
+//! criteria's signals at the step's end ([`crate::sim::events::Watch::step`]) and widen
+//! the peaks ([`crate::sim::recorder::PeakTracker::include`]); [`Book::quiet`] does
+//! exactly that for every lane at once, with the same expressions and compares. Every
+//! other step runs the scalar `after_step` for its lane only.
 //!
 //! The invariant: while a run is in a lane, the lane's copy here of its held
 //! signals and peaks is the authoritative one and the run's own (`Run::watch`,
@@ -153,10 +153,10 @@ impl<const N: usize> Book<N> {
         p.xcom_m = range(4);
     }
 
-    /// Which lanes' steps, ending at `t1` (on a breakpoint that needs its right
-    /// limit where `right_limit`) in `end`, are quiet (see the module's documentation); for those, the
-    /// bookkeeping `Run::after_step` would do: the signals at the step's end held,
-    /// the peaks widened. The other lanes' copies stay as they were at the step's
+    /// Which lanes' steps, ending at `t1` (on a breakpoint that needs its right limit
+    /// where `right_limit`) in `end`, are quiet (see the module's documentation); for
+    /// those, the bookkeeping `Run::after_step` would do: the signals at the step's end
+    /// held, the peaks widened. The other lanes' copies stay as they were at the step's
     /// start, for their scalar `after_step`.
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // (lane loops; the iterator form compiled worse)

@@ -1,12 +1,13 @@
 //! The lanes' step schedule on grid steps, lane-wise.
 //!
-//! Most of a run's steps end on the uniform grid, far from a breakpoint, with the
-//! run going on: for those, [`Run::next_step`](crate::sim::simulation::Run) only
-//! counts the step and moves the grid on. [`Clock::next`] does that for every lane
-//! at once, with `Run::next_step_from`'s expressions and the functions
-//! `Schedule::peek` calls (`grid_point_s`, `next_end`); a lane whose next step is anything else (the run's first step, a step after
-//! scalar bookkeeping, the run's end, a breakpoint, the cancellation check every
-//! [`CANCEL_CHECK_STEPS`]) takes it from its run's scalar schedule.
+//! Most of a run's steps end on the uniform grid, far from a breakpoint, with the run
+//! going on: for those, [`Run::next_step`](crate::sim::simulation::Run) only counts the
+//! step and moves the grid on. [`Clock::next`] does that for every lane at once, with
+//! `Run::next_step_from`'s expressions and the functions `Schedule::peek` calls
+//! (`grid_point_s`, `next_end`); a lane whose next step is anything else (the run's
+//! first step, a step after scalar bookkeeping, the run's end, a breakpoint, the
+//! cancellation check every [`CANCEL_CHECK_STEPS`]) takes it from its run's scalar
+//! schedule.
 //!
 //! The invariant, as for the lanes' state and bookkeeping: while a lane takes grid
 //! steps here, its copy of the grid index, the last step's end and the step count

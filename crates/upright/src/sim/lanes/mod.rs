@@ -1,18 +1,18 @@
 //! The lane engine: many runs stepped side by side, in lock-step by step index.
 //!
-//! Each lane holds one scalar [`Run`] (its own time, step schedule, breakpoints,
-//! delay line, criteria and peaks). Per step, every lane's RK4 step and the model
-//! at its end are computed at once by the lane kernel (`kernel::step`, the scalar
-//! engine's arithmetic lane by lane, on chunks of lanes in the vector registers of
-//! the instruction set chosen at run time, `vector`); then `book::Book::quiet` tells, for all
-//! lanes at once, which steps are quiet (nothing to locate, no breakpoint that
+//! Each lane holds one scalar [`Run`] (its own time, step schedule, breakpoints, delay
+//! line, criteria and peaks). Per step, every lane's RK4 step and the model at its end
+//! are computed at once by the lane kernel (`kernel::step`, the scalar engine's
+//! arithmetic lane by lane, on chunks of lanes in the vector registers of the
+//! instruction set chosen at run time, `vector`); then `book::Book::quiet` tells, for
+//! all lanes at once, which steps are quiet (nothing to locate, no breakpoint that
 //! needs the model's right limit, no fall, not the first step) and does their
-//! bookkeeping lane-wise (the criteria's signals, the peaks; the state stays in
-//! the lanes, `kernel::Now`), and only the other lanes' runs take their step's end
-//! ([`Run::commit`]) and do the scalar bookkeeping ([`Run::after_step`]:
-//! crossings, breakpoints, the fall, the quiet start's skip). Grid steps are
-//! scheduled lane-wise too (`clock::Clock`); the others by the run. A lane whose
-//! run ends takes the next case at once.
+//! bookkeeping lane-wise (the criteria's signals, the peaks; the state stays in the
+//! lanes, `kernel::Now`), and only the other lanes' runs take their step's end
+//! ([`Run::commit`]) and do the scalar bookkeeping ([`Run::after_step`]: crossings,
+//! breakpoints, the fall, the quiet start's skip). Grid steps are scheduled lane-wise
+//! too (`clock::Clock`); the others by the run. A lane whose run ends takes the next
+//! case at once.
 //!
 //! While a run is in a lane, the lane's copies of its state, held signals and
 //! peaks are the authoritative ones; they are written into the run
