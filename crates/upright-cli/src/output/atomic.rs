@@ -182,24 +182,92 @@ pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<()> {
     write_atomic_with(target, |f| f.write_all(bytes).map_err(Into::into))
 }
 
+/// Bytes written between two starts of the kernel's writeback of a temporary file
+/// (our choice: 8 MiB, about 23,000 population rows. The final `fsync` of a
+/// 360 MB population file took 0.12 s on its own, with both cores idle, before
+/// the writeback started early; docs/performance.md, "Session 10").
+pub const WRITEBACK_BYTES: u64 = 8 << 20;
+
+/// The file an output is written to: a temporary file whose writeback to the disk
+/// starts every [`WRITEBACK_BYTES`] (Linux `sync_file_range`, which does not wait;
+/// the final `fsync` waits for the rest), so a large output is mostly on the disk
+/// when the run ends; or a special target, written as it is.
+pub struct OutputFile {
+    file: fs::File,
+    /// Whether writeback is started (a temporary file; not a device or a FIFO).
+    writeback: bool,
+    written: u64,
+    /// Bytes whose writeback has been started.
+    started: u64,
+}
+
+impl OutputFile {
+    fn new(file: fs::File, writeback: bool) -> Self {
+        OutputFile {
+            file,
+            writeback,
+            written: 0,
+            started: 0,
+        }
+    }
+
+    /// Starts the writeback of the bytes written since the last start. A hint:
+    /// an error here (none is expected) shows again in the final `fsync`.
+    #[cfg(target_os = "linux")]
+    fn start_writeback(&mut self) {
+        use std::os::fd::AsRawFd;
+        let (from, len) = (self.started as i64, (self.written - self.started) as i64);
+        // SAFETY: a plain system call on an open descriptor, no memory passed.
+        unsafe {
+            libc::sync_file_range(
+                self.file.as_raw_fd(),
+                from,
+                len,
+                libc::SYNC_FILE_RANGE_WRITE,
+            );
+        }
+        self.started = self.written;
+    }
+
+    #[cfg(not(target_os = "linux"))]
+    fn start_writeback(&mut self) {}
+}
+
+impl Write for OutputFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.written += n as u64;
+        if self.writeback && self.written - self.started >= WRITEBACK_BYTES {
+            self.start_writeback();
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
 /// Creates a temporary file, lets `fill` write it, and stages it for `target`
 /// ([`commit`] renames it). On any error the temporary file is removed. A special
 /// target (see [`is_special`]) is opened and written in place instead.
 pub fn write_atomic_with(
     target: &Path,
-    fill: impl FnOnce(&mut fs::File) -> Result<()>,
+    fill: impl FnOnce(&mut OutputFile) -> Result<()>,
 ) -> Result<()> {
     if is_special(target) {
-        let mut f = fs::OpenOptions::new()
+        let f = fs::OpenOptions::new()
             .write(true)
             .open(target)
             .with_context(|| format!("cannot open {}", target.display()))?;
-        return fill(&mut f);
+        return fill(&mut OutputFile::new(f, false));
     }
     let real = resolve(target);
-    let (mut f, tmp) = create_temp(&real)?;
+    let (f, tmp) = create_temp(&real)?;
+    let mut f = OutputFile::new(f, true);
     let result = fill(&mut f).and_then(|()| {
-        f.sync_all()
+        f.file
+            .sync_all()
             .with_context(|| format!("cannot write {}", real.display()))
     });
     drop(f);
@@ -451,6 +519,31 @@ mod tests {
         assert_eq!(reader.join().unwrap(), b"rows\n");
         assert!(is_special(&fifo), "the FIFO must not have been replaced");
         assert!(!is_special(&dir.path().join("absent")));
+    }
+
+    /// Starting the writeback early changes nothing in the file: bytes written
+    /// in uneven pieces across several [`WRITEBACK_BYTES`] read back the same, and
+    /// the writeback was started along the way (on Linux).
+    #[test]
+    fn early_writeback_keeps_every_byte() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.csv");
+        let mut f = OutputFile::new(fs::File::create(&path).unwrap(), true);
+        let want: Vec<u8> = (0..5 * WRITEBACK_BYTES / 2)
+            .map(|i| (i % 251) as u8)
+            .collect();
+        for piece in want.chunks(1_000_003) {
+            f.write_all(piece).unwrap();
+        }
+        f.flush().unwrap();
+        if cfg!(target_os = "linux") {
+            assert_eq!(
+                f.started,
+                2 * WRITEBACK_BYTES.div_ceil(1_000_003) * 1_000_003
+            );
+        }
+        drop(f);
+        assert!(fs::read(&path).unwrap() == want, "the bytes differ");
     }
 
     /// Temporary names are unpredictable (64 random bits), the files new (O_EXCL)
