@@ -41,7 +41,11 @@ pub fn push_num(buf: &mut String, x: f64) {
 #[inline]
 fn with_num<R>(x: f64, f: impl FnOnce(&str) -> R) -> R {
     let a = x.abs();
-    if (a == 0.0 || (1e-4..1e9).contains(&a)) && !may_be_a_tie(x) {
+    if a == 0.0 {
+        // (A quarter of a population row's numbers: the peaks on the side the
+        // passenger did not lean to.)
+        f(if x.is_sign_negative() { "-0" } else { "0" })
+    } else if (1e-4..1e9).contains(&a) && !may_be_a_tie(x) {
         // Here `zmij` writes the plain form too, with `.0` after a whole number
         // (`0.0`, `-0.0`, `123.0`), which `{}` leaves out.
         let mut b = zmij::Buffer::new();

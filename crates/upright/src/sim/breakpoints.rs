@@ -195,6 +195,11 @@ impl<'a> Merge<'a> {
     pub(crate) fn into_buffers(self) -> Breakpoints {
         self.buffers
     }
+
+    /// [`Merge::into_buffers`], leaving empty ones.
+    pub(crate) fn take_buffers(&mut self) -> Breakpoints {
+        std::mem::take(&mut self.buffers)
+    }
 }
 
 /// Keeps the breakpoints inside the run (0, duration), sorted, each once (those

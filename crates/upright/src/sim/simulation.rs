@@ -453,6 +453,16 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
     pub(crate) fn into_buffers(self) -> (History, Breakpoints, u64) {
         (self.history, self.schedule.into_buffers(), self.skipped)
     }
+
+    /// [`Run::into_buffers`]' delay line and breakpoints, taken out of a run that
+    /// is over, which keeps empty ones (the lane engine: a `Run` is 1.8 kB, and
+    /// moving it out of its lane and into `into_buffers` was two `memcpy`s a case).
+    pub(crate) fn take_buffers(&mut self) -> (History, Breakpoints) {
+        (
+            std::mem::take(&mut self.history),
+            self.schedule.take_buffers(),
+        )
+    }
 }
 
 /// A value that has decayed below the smallest normal number, flushed to 0:
@@ -607,6 +617,11 @@ impl<'a> Schedule<'a> {
     /// The breakpoint buffers back, for the next run.
     pub(crate) fn into_buffers(self) -> Breakpoints {
         self.breakpoints.into_buffers()
+    }
+
+    /// [`Schedule::into_buffers`], leaving empty ones.
+    pub(crate) fn take_buffers(&mut self) -> Breakpoints {
+        self.breakpoints.take_buffers()
     }
 
     /// The next step end, and whether the model is evaluated there again from the

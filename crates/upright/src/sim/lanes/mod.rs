@@ -310,11 +310,11 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
     let (mut now, mut next_now) = (a, b);
     let (mut t1, mut at_breakpoint) = ([0.0; N], [false; N]);
     let (mut next, mut in_lanes) = (0, 0);
-    // A finished run: its result out, its buffers back.
-    let done = |args: &mut Args, i: usize, r: ManyResult, run: Run| {
+    // A finished run: its result out, its buffers back (the run is not moved:
+    // its lane is emptied after).
+    let done = |args: &mut Args, i: usize, r: ManyResult, run: &mut Run| {
         (args.on_result)(i, r);
-        let (h, b, _) = run.into_buffers();
-        args.ws.spare.push((h, b));
+        args.ws.spare.push(run.take_buffers());
     };
     loop {
         let mut live = 0;
@@ -358,7 +358,7 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
                         break;
                     }
                 }
-                let Some((_, run)) = &mut runs[l] else {
+                let Some((i, run)) = &mut runs[l] else {
                     // No case left: the lane idles on a harmless state.
                     now.set_idle(l);
                     clock.off(l);
@@ -374,15 +374,15 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
                         break;
                     }
                     Ok(None) => {
-                        let (i, mut run) = runs[l].take().expect("a run");
                         now.store(l, &mut run.now);
-                        book.store(l, &mut run);
+                        book.store(l, run);
                         let r = Ok(run.result());
-                        done(&mut args, i, r, run);
+                        done(&mut args, *i, r, run);
+                        runs[l] = None;
                     }
                     Err(e) => {
-                        let (i, run) = runs[l].take().expect("a run");
-                        done(&mut args, i, Err(e), run);
+                        done(&mut args, *i, Err(e), run);
+                        runs[l] = None;
                     }
                 }
             }
@@ -407,7 +407,7 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
         // runs' (set after the swap below).
         let mut reset = [false; N];
         for l in 0..N {
-            let Some((_, run)) = &mut runs[l] else {
+            let Some((i, run)) = &mut runs[l] else {
                 continue;
             };
             if quiet[l] {
@@ -436,8 +436,8 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
                 Ok(false) => Ok(run.result()),
                 Err(e) => Err(e),
             };
-            let (i, run) = runs[l].take().expect("a run");
-            done(&mut args, i, r, run);
+            done(&mut args, *i, r, run);
+            runs[l] = None;
         }
         // The quiet lanes' states move to their step ends; the others take their
         // runs' (an emptied lane is set when it is refilled or idles). The
