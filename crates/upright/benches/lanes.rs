@@ -67,5 +67,50 @@ fn lanes(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, lanes);
+/// The batch engine alone on two threads (the 600k cases/s target): the
+/// default population's hard-braking cases, 8,192 an iteration, in blocks of 512
+/// (as `upright population` runs them), on the default path and lane count, each
+/// thread with its own workspace.
+fn two_threads(c: &mut Criterion) {
+    const TWO_CASES: u64 = 8192;
+    let base = load_str("", None, &[]).unwrap().scenario;
+    let population = Population::default();
+    let scenarios: Vec<Scenario> = (0..TWO_CASES)
+        .map(|i| population.draw(1, i).scenario(&base))
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let lanes = Lanes::Auto;
+    let width = lanes.default_width();
+    let mut g = c.benchmark_group("lanes_two_threads/bus_brake_2_5_foot_off");
+    g.throughput(Throughput::Elements(TWO_CASES));
+    g.bench_function(BenchmarkId::new(lanes.resolve().name(), width), |b| {
+        b.iter(|| {
+            pool.install(|| {
+                use rayon::prelude::*;
+                scenarios
+                    .par_chunks(512)
+                    .map_init(LaneWorkspace::default, |ws, block| {
+                        let mut lost = 0u32;
+                        simulate_many(
+                            lanes,
+                            width,
+                            ws,
+                            black_box(block),
+                            StopRule::FootOff,
+                            None,
+                            &mut |_, r| lost += u32::from(r.unwrap().end_s > 0.0),
+                        );
+                        lost
+                    })
+                    .sum::<u32>()
+            })
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, lanes, two_threads);
 criterion_main!(benches);

@@ -123,9 +123,22 @@ impl History {
     /// only once at least [`FORGET_BATCH`] nodes can go, so the cost per step is
     /// constant and memory is bounded by the delay, not the run length.
     pub fn forget_before(&mut self, t: f64) {
-        if self.keep_all || self.nodes.len() < 2 * FORGET_BATCH {
-            return;
+        if self.may_forget() {
+            self.forget_before_now(t);
         }
+    }
+
+    /// Whether [`History::forget_before`] may forget anything now: only once the
+    /// line holds 2 × [`FORGET_BATCH`] nodes (a caller skips working out the time
+    /// otherwise).
+    #[inline(always)]
+    pub fn may_forget(&self) -> bool {
+        !self.keep_all && self.nodes.len() >= 2 * FORGET_BATCH
+    }
+
+    /// [`History::forget_before`] past its first test.
+    #[cold]
+    fn forget_before_now(&mut self, t: f64) {
         // The first node that must stay: the last one at or before t.
         let keep = self.nodes.partition_point(|n| n.t <= t).saturating_sub(1);
         if keep >= FORGET_BATCH {

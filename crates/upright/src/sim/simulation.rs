@@ -354,7 +354,11 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
             inv_h: 0.0,
         };
         self.history.push_with(end, cache_inv_h);
-        self.history.forget_before(t0 - self.s.controller.delay_s());
+        // (The delay only when there is something to forget: its `match` was a
+        // part of every lane-step.)
+        if self.history.may_forget() {
+            self.history.forget_before(t0 - self.s.controller.delay_s());
+        }
         end
     }
 
