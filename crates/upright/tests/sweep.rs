@@ -304,6 +304,43 @@ fn chunks_run_ahead_in_order_and_stop_on_a_prefix() {
     assert!(panicked.is_err());
 }
 
+/// The chunks run ahead of a slow sink, but not without bound: when the sink
+/// takes the chunk from `start`, no case at or past
+/// `start + (2 × CHUNKS_AHEAD + 1) × chunk` has started (memory stays flat however
+/// slow the writing); and they do run ahead (a sink that waits finds later cases
+/// done).
+#[test]
+fn chunks_run_ahead_of_a_slow_sink_within_the_bound() {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let p = pool(2);
+    let chunk = 4u64;
+    let furthest = AtomicU64::new(0);
+    let mut ahead_seen = 0u64;
+    let done = run_chunked_in(
+        Some(&p),
+        400,
+        chunk,
+        |_, i| {
+            furthest.fetch_max(i, Ordering::SeqCst);
+            i
+        },
+        |start, out| {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+            let f = furthest.load(Ordering::SeqCst);
+            let bound = start + (2 * upright::batch::CHUNKS_AHEAD + 1) * chunk;
+            assert!(f < bound, "case {f} started before the sink took {start}");
+            ahead_seen = ahead_seen.max(f.saturating_sub(start + chunk - 1));
+            assert_eq!(out, (start..start + chunk).collect::<Vec<u64>>());
+            true
+        },
+    );
+    assert_eq!(done, 400);
+    assert!(
+        ahead_seen >= chunk,
+        "the pool never ran ahead ({ahead_seen})"
+    );
+}
+
 /// `run_rows` gives each case's row from the same result as the case-by-case
 /// runner, in case order, a block at a time; a row declined stops the batch there.
 #[test]

@@ -7,7 +7,7 @@
 //! with every row up to there (a prefix of the full output); on an error an
 //! existing FILE is left untouched. On stdout, rows are written a block of cases
 //! at a time and only whole lines are written. Memory stays flat: at most
-//! `CHUNKS_AHEAD + 1` chunks of formatted rows at a time, no trajectories.
+//! `2 × CHUNKS_AHEAD + 1` chunks of formatted rows at a time, no trajectories.
 
 use crate::args::SweepArgs;
 use crate::batch::{

@@ -619,12 +619,14 @@ pub fn run_chunked_in<T: Send>(
 /// of `chunk` cases of `0..n` and hands its results to `sink` on the calling thread,
 /// in order; `sink` returns `false` to stop. Returns the number of cases handed on.
 ///
-/// While `sink` takes one chunk, the pool already works on the next
-/// [`CHUNKS_AHEAD`] (so neither the writing nor the slowest block of a chunk leaves
-/// a core idle), and memory holds at most `CHUNKS_AHEAD + 1` chunks of results.
-/// When `sink` stops, the chunks already started are finished and dropped. Called
-/// from a thread of the pool itself (which must not block), the chunks run one
-/// after another instead.
+/// While `sink` takes one chunk, the pool works on [`CHUNKS_AHEAD`] more (so
+/// neither the writing nor the slowest block of a chunk leaves a core idle), and
+/// memory holds at most `2 × CHUNKS_AHEAD + 1` chunks of results (the chunks
+/// started and not yet handed on, at most twice as many as run at once, and the
+/// one in the sink). When `sink` stops,
+/// the chunks already started are finished and dropped. Called from a thread of
+/// the pool itself (which must not block), the chunks run one after another
+/// instead.
 pub(crate) fn each_chunk<T: Send>(
     pool: Option<&rayon::ThreadPool>,
     n: u64,
@@ -635,10 +637,12 @@ pub(crate) fn each_chunk<T: Send>(
     let chunk = chunk.max(1);
     match pool {
         Some(p) if p.current_thread_index().is_none() => {
-            p.in_place_scope(|scope| chunks_ahead(scope, n, chunk, &work, &mut sink))
+            let (ahead, done) = Ahead::new(n, chunk, &work);
+            p.in_place_scope(|scope| chunks_ahead(scope, &ahead, &done, &mut sink))
         }
         None if rayon::current_thread_index().is_none() => {
-            rayon::in_place_scope(|scope| chunks_ahead(scope, n, chunk, &work, &mut sink))
+            let (ahead, done) = Ahead::new(n, chunk, &work);
+            rayon::in_place_scope(|scope| chunks_ahead(scope, &ahead, &done, &mut sink))
         }
         _ => {
             let mut start = 0u64;
@@ -659,38 +663,116 @@ pub(crate) fn each_chunk<T: Send>(
     }
 }
 
-/// Chunks computed ahead of the one being handed to the sink.
+/// Chunks running at once, at most, while the sink takes one (our choice: two
+/// keep both cores busy); twice as many may be started and not yet handed on.
 pub const CHUNKS_AHEAD: u64 = 2;
 
-/// [`each_chunk`] with the chunks spawned on `scope` ([`CHUNKS_AHEAD`] ahead) and
-/// taken back in order on the calling thread, which is not one of the pool's.
-fn chunks_ahead<'s, T: Send + 's, W: Fn(u64, u64) -> Vec<T> + Sync>(
-    scope: &rayon::Scope<'s>,
+/// A chunk's start and its results (or its panic).
+type Done<T> = (u64, std::thread::Result<Vec<T>>);
+
+/// What the chunks of [`chunks_ahead`] share: the next chunk to start, how many
+/// run, and the end of the last one the sink took. A chunk that finishes starts
+/// the next itself, on its own thread, while fewer than [`CHUNKS_AHEAD`] run and
+/// at most `2 × CHUNKS_AHEAD` would wait for the sink; the calling thread starts
+/// chunks as the sink takes them. (When only the calling thread started chunks,
+/// one as the sink took one, both threads slept 2–8 ms about every second chunk:
+/// the chunks in flight finished while the calling thread waited for a core to
+/// take the first of them. docs/performance.md, "Session 10".)
+struct Ahead<'w, T, W> {
     n: u64,
     chunk: u64,
-    work: &'s W,
-    sink: &mut impl FnMut(u64, Vec<T>) -> bool,
-) -> u64 {
-    type Done<T> = (u64, std::thread::Result<Vec<T>>);
-    let (tx, rx) = std::sync::mpsc::channel::<Done<T>>();
-    let mut next = 0u64;
-    let spawn = |next: &mut u64| {
-        let start = *next;
-        let end = start.saturating_add(chunk).min(n);
-        *next = end;
-        let tx = tx.clone();
-        scope.spawn(move |_| {
-            // A panic goes back to the calling thread, which would wait forever
-            // for this chunk otherwise.
-            let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| work(start, end)));
-            let _ = tx.send((start, out));
-        });
-    };
-    for _ in 0..CHUNKS_AHEAD.max(1) {
-        if next < n {
-            spawn(&mut next);
+    work: &'w W,
+    results: std::sync::mpsc::Sender<Done<T>>,
+    next: std::sync::atomic::AtomicU64,
+    running: std::sync::atomic::AtomicU64,
+    handed: std::sync::atomic::AtomicU64,
+    stopped: std::sync::atomic::AtomicBool,
+}
+
+impl<'w, T: Send, W: Fn(u64, u64) -> Vec<T> + Sync> Ahead<'w, T, W> {
+    fn new(n: u64, chunk: u64, work: &'w W) -> (Self, std::sync::mpsc::Receiver<Done<T>>) {
+        let (results, done) = std::sync::mpsc::channel();
+        let ahead = Ahead {
+            n,
+            chunk,
+            work,
+            results,
+            next: 0.into(),
+            running: 0.into(),
+            handed: 0.into(),
+            stopped: false.into(),
+        };
+        (ahead, done)
+    }
+
+    /// Starts chunks on `scope` while fewer than [`CHUNKS_AHEAD`] run and the
+    /// chunks not yet handed on stay within `2 × CHUNKS_AHEAD` of the sink (each
+    /// chunk exactly once: a place among those running, then the chunk's start,
+    /// is claimed by a compare-exchange).
+    fn start_more<'s>(&'s self, scope: &rayon::Scope<'s>)
+    where
+        T: 's,
+    {
+        use std::sync::atomic::Ordering::{AcqRel, Acquire};
+        let at_once = CHUNKS_AHEAD.max(1);
+        let limit = (2 * at_once).saturating_mul(self.chunk);
+        loop {
+            let running = self.running.load(Acquire);
+            if running >= at_once || self.stopped.load(Acquire) {
+                return;
+            }
+            let (r, up) = (running, running + 1);
+            if self
+                .running
+                .compare_exchange(r, up, AcqRel, Acquire)
+                .is_err()
+            {
+                continue;
+            }
+            let claimed = loop {
+                let start = self.next.load(Acquire);
+                let bound = self.handed.load(Acquire).saturating_add(limit);
+                if start >= self.n || start >= bound {
+                    break None;
+                }
+                let end = start.saturating_add(self.chunk).min(self.n);
+                if self
+                    .next
+                    .compare_exchange(start, end, AcqRel, Acquire)
+                    .is_ok()
+                {
+                    break Some((start, end));
+                }
+            };
+            let Some((start, end)) = claimed else {
+                self.running.fetch_sub(1, AcqRel);
+                return;
+            };
+            scope.spawn(move |scope| {
+                // A panic goes back to the calling thread, which would wait
+                // forever for this chunk otherwise.
+                let work = std::panic::AssertUnwindSafe(|| (self.work)(start, end));
+                let out = std::panic::catch_unwind(work);
+                self.running.fetch_sub(1, AcqRel);
+                let _ = self.results.send((start, out));
+                self.start_more(scope);
+            });
         }
     }
+}
+
+/// [`each_chunk`] with the chunks started on `scope` ([`CHUNKS_AHEAD`] ahead, by
+/// [`Ahead::start_more`]) and taken back in order on the calling thread, which is
+/// not one of the pool's.
+fn chunks_ahead<'s, T: Send + 's, W: Fn(u64, u64) -> Vec<T> + Sync>(
+    scope: &rayon::Scope<'s>,
+    ahead: &'s Ahead<'s, T, W>,
+    done: &std::sync::mpsc::Receiver<Done<T>>,
+    sink: &mut impl FnMut(u64, Vec<T>) -> bool,
+) -> u64 {
+    use std::sync::atomic::Ordering::Release;
+    let (n, chunk) = (ahead.n, ahead.chunk);
+    ahead.start_more(scope);
     let mut ready = std::collections::BTreeMap::new();
     let mut start = 0u64;
     while start < n {
@@ -698,20 +780,24 @@ fn chunks_ahead<'s, T: Send + 's, W: Fn(u64, u64) -> Vec<T> + Sync>(
             if let Some(out) = ready.remove(&start) {
                 break out;
             }
-            let (k, out) = rx.recv().expect("every spawned chunk sends its results");
+            let (k, out) = done.recv().expect("every started chunk sends its results");
             ready.insert(k, out);
         };
+        let end = start.saturating_add(chunk).min(n);
         let out = match out {
             Ok(out) => out,
-            Err(panic) => std::panic::resume_unwind(panic),
+            Err(panic) => {
+                ahead.stopped.store(true, Release);
+                std::panic::resume_unwind(panic)
+            }
         };
-        if next < n {
-            spawn(&mut next);
-        }
-        let end = start.saturating_add(chunk).min(n);
+        // The chunk leaves the count ahead when the sink takes it.
+        ahead.handed.store(end, Release);
+        ahead.start_more(scope);
         let go_on = sink(start, out);
         start = end;
         if !go_on {
+            ahead.stopped.store(true, Release);
             break;
         }
     }
