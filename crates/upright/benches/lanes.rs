@@ -69,8 +69,8 @@ fn lanes(c: &mut Criterion) {
 
 /// The batch engine alone on two threads (the 600k cases/s target): the
 /// default population's hard-braking cases, 8,192 an iteration, in blocks of 512
-/// (as `upright population` runs them), on the default path and lane count, each
-/// thread with its own workspace.
+/// (as `upright population` runs them), on the default path and lane count, with a
+/// workspace per rayon split (`map_init`).
 fn two_threads(c: &mut Criterion) {
     const TWO_CASES: u64 = 8192;
     let base = load_str("", None, &[]).unwrap().scenario;
@@ -101,7 +101,9 @@ fn two_threads(c: &mut Criterion) {
                             black_box(block),
                             StopRule::FootOff,
                             None,
-                            &mut |_, r| lost += u32::from(r.unwrap().end_s > 0.0),
+                            &mut |_, r| {
+                                lost += u32::from(r.unwrap().outcome.foot_off_s().is_some())
+                            },
                         );
                         lost
                     })

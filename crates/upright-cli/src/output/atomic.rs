@@ -184,14 +184,15 @@ pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<()> {
 
 /// Bytes written between two starts of the kernel's writeback of a temporary file
 /// (our choice: 8 MiB, about 23,000 population rows. The final `fsync` of a
-/// 360 MB population file took 0.12 s on its own, with both cores idle, before
-/// the writeback started early; docs/performance.md, "Session 10").
+/// 360 MB population file took 0.12–0.14 s on its own, with both cores idle,
+/// before the writeback started early; docs/performance.md, "Session 10").
 pub const WRITEBACK_BYTES: u64 = 8 << 20;
 
 /// The file an output is written to: a temporary file whose writeback to the disk
-/// starts every [`WRITEBACK_BYTES`] (Linux `sync_file_range`, which does not wait;
-/// the final `fsync` waits for the rest), so a large output is mostly on the disk
-/// when the run ends; or a special target, written as it is.
+/// starts every [`WRITEBACK_BYTES`] (Linux `sync_file_range`, which starts it
+/// without waiting for it to finish, though it may wait for room in the device's
+/// queue; the final `fsync` waits for the rest), so a large output is mostly on
+/// the disk when the run ends; or a special target, written as it is.
 pub struct OutputFile {
     file: fs::File,
     /// Whether writeback is started (a temporary file; not a device or a FIFO).

@@ -670,109 +670,129 @@ pub const CHUNKS_AHEAD: u64 = 2;
 /// A chunk's start and its results (or its panic).
 type Done<T> = (u64, std::thread::Result<Vec<T>>);
 
-/// What the chunks of [`chunks_ahead`] share: the next chunk to start, how many
-/// run, and the end of the last one the sink took. A chunk that finishes starts
-/// the next itself, on its own thread, while fewer than [`CHUNKS_AHEAD`] run and
-/// at most `2 × CHUNKS_AHEAD` would wait for the sink; the calling thread starts
+/// What the chunks of [`chunks_ahead`] share. A chunk that finishes starts the
+/// next itself, on its own thread, while fewer than [`CHUNKS_AHEAD`] run and at
+/// most `2 × CHUNKS_AHEAD` would wait for the sink; the calling thread starts
 /// chunks as the sink takes them. (When only the calling thread started chunks,
 /// one as the sink took one, both threads slept 2–8 ms about every second chunk:
 /// the chunks in flight finished while the calling thread waited for a core to
-/// take the first of them. docs/performance.md, "Session 10".)
+/// take the first of them. docs/performance.md, "Session 10".) The counts live
+/// under one lock, and every change to them is followed, under the same lock, by
+/// the test of whether a chunk may start: so no change goes unseen (two atomics
+/// did lose one: a worker gave back its place just after the calling thread had
+/// found none free, and nobody started the next chunk).
 struct Ahead<'w, T, W> {
     n: u64,
     chunk: u64,
     work: &'w W,
     results: std::sync::mpsc::Sender<Done<T>>,
-    next: std::sync::atomic::AtomicU64,
-    running: std::sync::atomic::AtomicU64,
-    handed: std::sync::atomic::AtomicU64,
-    stopped: std::sync::atomic::AtomicBool,
+    counts: std::sync::Mutex<Counts>,
+}
+
+/// What changed in [`Ahead`]'s counts.
+enum Change {
+    /// Nothing (the first chunks start).
+    Start,
+    /// A chunk finished.
+    Finished,
+    /// The sink took the chunk that ends here.
+    Handed(u64),
+    /// No chunk starts any more.
+    Stop,
+}
+
+/// [`Ahead`]'s counts.
+struct Counts {
+    /// The next chunk's start.
+    next: u64,
+    /// Chunks running.
+    running: u64,
+    /// The end of the last chunk handed to the sink.
+    handed: u64,
+    /// No chunk starts any more (the sink stopped, or panicked, or a case did).
+    stopped: bool,
 }
 
 impl<'w, T: Send, W: Fn(u64, u64) -> Vec<T> + Sync> Ahead<'w, T, W> {
     fn new(n: u64, chunk: u64, work: &'w W) -> (Self, std::sync::mpsc::Receiver<Done<T>>) {
         let (results, done) = std::sync::mpsc::channel();
+        let counts = Counts {
+            next: 0,
+            running: 0,
+            handed: 0,
+            stopped: false,
+        };
         let ahead = Ahead {
             n,
             chunk,
             work,
             results,
-            next: 0.into(),
-            running: 0.into(),
-            handed: 0.into(),
-            stopped: false.into(),
+            counts: std::sync::Mutex::new(counts),
         };
         (ahead, done)
     }
 
-    /// Starts chunks on `scope` while fewer than [`CHUNKS_AHEAD`] run and the
-    /// chunks not yet handed on stay within `2 × CHUNKS_AHEAD` of the sink (each
-    /// chunk exactly once: a place among those running, then the chunk's start,
-    /// is claimed by a compare-exchange).
-    fn start_more<'s>(&'s self, scope: &rayon::Scope<'s>)
+    /// Changes the counts by `change`, then starts chunks on `scope` while fewer
+    /// than [`CHUNKS_AHEAD`] run and the chunks not yet handed on stay within
+    /// `2 × CHUNKS_AHEAD` of the sink.
+    fn update<'s>(&'s self, scope: &rayon::Scope<'s>, change: Change)
     where
         T: 's,
     {
-        use std::sync::atomic::Ordering::{AcqRel, Acquire};
         let at_once = CHUNKS_AHEAD.max(1);
         let limit = (2 * at_once).saturating_mul(self.chunk);
-        loop {
-            let running = self.running.load(Acquire);
-            if running >= at_once || self.stopped.load(Acquire) {
-                return;
-            }
-            let (r, up) = (running, running + 1);
-            if self
-                .running
-                .compare_exchange(r, up, AcqRel, Acquire)
-                .is_err()
-            {
-                continue;
-            }
-            let claimed = loop {
-                let start = self.next.load(Acquire);
-                let bound = self.handed.load(Acquire).saturating_add(limit);
-                if start >= self.n || start >= bound {
-                    break None;
-                }
-                let end = start.saturating_add(self.chunk).min(self.n);
-                if self
-                    .next
-                    .compare_exchange(start, end, AcqRel, Acquire)
-                    .is_ok()
-                {
-                    break Some((start, end));
-                }
-            };
-            let Some((start, end)) = claimed else {
-                self.running.fetch_sub(1, AcqRel);
-                return;
-            };
+        let mut c = self.counts.lock().unwrap_or_else(|e| e.into_inner());
+        match change {
+            Change::Start => {}
+            Change::Finished => c.running -= 1,
+            Change::Handed(end) => c.handed = end,
+            Change::Stop => c.stopped = true,
+        }
+        while !c.stopped
+            && c.running < at_once
+            && c.next < self.n
+            && c.next < c.handed.saturating_add(limit)
+        {
+            let (start, end) = (c.next, c.next.saturating_add(self.chunk).min(self.n));
+            c.next = end;
+            c.running += 1;
             scope.spawn(move |scope| {
                 // A panic goes back to the calling thread, which would wait
                 // forever for this chunk otherwise.
                 let work = std::panic::AssertUnwindSafe(|| (self.work)(start, end));
                 let out = std::panic::catch_unwind(work);
-                self.running.fetch_sub(1, AcqRel);
                 let _ = self.results.send((start, out));
-                self.start_more(scope);
+                self.update(scope, Change::Finished);
             });
         }
     }
 }
 
+/// Stops [`Ahead`] starting chunks when the calling thread leaves
+/// [`chunks_ahead`], by a stop or by a panic (the sink's, or a case's).
+struct StopOnExit<'a, 's, T: Send, W: Fn(u64, u64) -> Vec<T> + Sync> {
+    ahead: &'s Ahead<'s, T, W>,
+    scope: &'a rayon::Scope<'s>,
+}
+
+impl<T: Send, W: Fn(u64, u64) -> Vec<T> + Sync> Drop for StopOnExit<'_, '_, T, W> {
+    fn drop(&mut self) {
+        self.ahead.update(self.scope, Change::Stop);
+    }
+}
+
 /// [`each_chunk`] with the chunks started on `scope` ([`CHUNKS_AHEAD`] ahead, by
-/// [`Ahead::start_more`]) and taken back in order on the calling thread, which is
-/// not one of the pool's.
+/// [`Ahead::update`]) and taken back in order on the calling thread, which is not
+/// one of the pool's.
 fn chunks_ahead<'s, T: Send + 's, W: Fn(u64, u64) -> Vec<T> + Sync>(
     scope: &rayon::Scope<'s>,
     ahead: &'s Ahead<'s, T, W>,
     done: &std::sync::mpsc::Receiver<Done<T>>,
     sink: &mut impl FnMut(u64, Vec<T>) -> bool,
 ) -> u64 {
-    use std::sync::atomic::Ordering::Release;
     let (n, chunk) = (ahead.n, ahead.chunk);
-    ahead.start_more(scope);
+    let _stop = StopOnExit { ahead, scope };
+    ahead.update(scope, Change::Start);
     let mut ready = std::collections::BTreeMap::new();
     let mut start = 0u64;
     while start < n {
@@ -783,21 +803,16 @@ fn chunks_ahead<'s, T: Send + 's, W: Fn(u64, u64) -> Vec<T> + Sync>(
             let (k, out) = done.recv().expect("every started chunk sends its results");
             ready.insert(k, out);
         };
-        let end = start.saturating_add(chunk).min(n);
         let out = match out {
             Ok(out) => out,
-            Err(panic) => {
-                ahead.stopped.store(true, Release);
-                std::panic::resume_unwind(panic)
-            }
+            Err(panic) => std::panic::resume_unwind(panic),
         };
+        let end = start.saturating_add(chunk).min(n);
         // The chunk leaves the count ahead when the sink takes it.
-        ahead.handed.store(end, Release);
-        ahead.start_more(scope);
+        ahead.update(scope, Change::Handed(end));
         let go_on = sink(start, out);
         start = end;
         if !go_on {
-            ahead.stopped.store(true, Release);
             break;
         }
     }
