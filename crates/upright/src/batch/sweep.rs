@@ -705,11 +705,14 @@ enum Change {
 struct Counts {
     /// The next chunk's start.
     next: u64,
-    /// Chunks running.
+    /// Chunks started whose jobs have not yet counted themselves finished
+    /// (queued, running, or sent and about to: each re-tests on finishing).
     running: u64,
     /// The end of the last chunk handed to the sink.
     handed: u64,
-    /// No chunk starts any more (the sink stopped, or panicked, or a case did).
+    /// No chunk starts any more: the calling thread left [`chunks_ahead`] (done,
+    /// stopped by the sink, or by a panic: the sink's, or a case's once the
+    /// calling thread reaches that case's chunk).
     stopped: bool,
 }
 
@@ -769,7 +772,7 @@ impl<'w, T: Send, W: Fn(u64, u64) -> Vec<T> + Sync> Ahead<'w, T, W> {
 }
 
 /// Stops [`Ahead`] starting chunks when the calling thread leaves
-/// [`chunks_ahead`], by a stop or by a panic (the sink's, or a case's).
+/// [`chunks_ahead`], however it leaves (done, by a stop, or by a panic).
 struct StopOnExit<'a, 's, T: Send, W: Fn(u64, u64) -> Vec<T> + Sync> {
     ahead: &'s Ahead<'s, T, W>,
     scope: &'a rayon::Scope<'s>,
