@@ -341,19 +341,23 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
                             continue;
                         }
                         let buffers = args.ws.spare.pop().unwrap_or_default();
-                        let run = Run::new(s, stop, buffers, Rows::new(None, None), cancel, false);
+                        // (Made in its lane: a `Run` is 1.8 kB, and a local moved
+                        // into the lane was two `memcpy`s.)
+                        let (_, run) = runs[l].insert((
+                            i,
+                            Run::new(s, stop, buffers, Rows::new(None, None), cancel, false),
+                        ));
                         if !covers(&run.model) {
-                            let (h, b, _) = run.into_buffers();
-                            args.ws.spare.push((h, b));
+                            args.ws.spare.push(run.take_buffers());
+                            runs[l] = None;
                             args.scalar(i);
                             continue;
                         }
                         k.load(l, &run.model);
-                        book.start(l, s, &run);
+                        book.start(l, s, run);
                         window.clear(l);
-                        clock.load(l, &run);
+                        clock.load(l, run);
                         now.set(l, &run.now);
-                        runs[l] = Some((i, run));
                         in_lanes += 1;
                         break;
                     }
