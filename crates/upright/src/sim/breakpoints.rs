@@ -89,7 +89,7 @@ const LISTS: usize = 11;
 /// range drops.
 #[derive(Debug)]
 pub(crate) struct Merge<'a> {
-    /// List 0: the jumps, sorted (the buffer, handed back by [`Merge::into_buffers`]).
+    /// List 0: the jumps, sorted (the buffer, handed back by [`Merge::take_buffers`]).
     buffers: Breakpoints,
     /// Lists 1..k: a corner list and its shift.
     corners: [(&'a [f64], f64); LISTS - 1],
@@ -191,12 +191,7 @@ impl<'a> Merge<'a> {
         self.buffers.skipped_right_limits += 1;
     }
 
-    /// The buffers back, for the next run.
-    pub(crate) fn into_buffers(self) -> Breakpoints {
-        self.buffers
-    }
-
-    /// [`Merge::into_buffers`], leaving empty ones.
+    /// The buffers back, for the next run (empty ones left).
     pub(crate) fn take_buffers(&mut self) -> Breakpoints {
         std::mem::take(&mut self.buffers)
     }

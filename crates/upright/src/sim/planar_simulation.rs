@@ -329,7 +329,7 @@ pub(crate) fn simulate_planar(
         }
     }
     // The breakpoint buffer back into the workspace, for the next run.
-    *breakpoints = schedule.into_buffers();
+    *breakpoints = schedule.take_buffers();
     Ok(finish(
         &m,
         enabled,

@@ -158,7 +158,8 @@ pub fn simulate_with(
         Ok(())
     });
     let result = status.map(|()| run.result());
-    (*history, *breakpoints, *skipped_steps) = run.into_buffers();
+    (*history, *breakpoints) = run.take_buffers();
+    *skipped_steps = run.skipped;
     let mut result = result?;
     if options.record_trajectory {
         result.trajectory = Some(trajectory.clone());
@@ -452,15 +453,9 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
         (self.schedule.grid, self.schedule.last_s, self.steps) = (c.grid, c.last_s, c.steps);
     }
 
-    /// The buffers back, for the next run, and how many steps the quiet start's
-    /// skip saved.
-    pub(crate) fn into_buffers(self) -> (History, Breakpoints, u64) {
-        (self.history, self.schedule.into_buffers(), self.skipped)
-    }
-
-    /// [`Run::into_buffers`]' delay line and breakpoints, taken out of a run that
-    /// is over, which keeps empty ones (the lane engine: a `Run` is 1.8 kB, and
-    /// moving it out of its lane and into `into_buffers` was two `memcpy`s a case).
+    /// The delay line and breakpoints, for the next run, taken out of a run that is
+    /// over, which keeps empty ones (in place: a `Run` is 1.8 kB, and moving it out
+    /// of a lane was a `memcpy` each time).
     pub(crate) fn take_buffers(&mut self) -> (History, Breakpoints) {
         (
             std::mem::take(&mut self.history),
@@ -618,12 +613,7 @@ impl<'a> Schedule<'a> {
         }
     }
 
-    /// The breakpoint buffers back, for the next run.
-    pub(crate) fn into_buffers(self) -> Breakpoints {
-        self.breakpoints.into_buffers()
-    }
-
-    /// [`Schedule::into_buffers`], leaving empty ones.
+    /// The breakpoint buffers back, for the next run (empty ones left).
     pub(crate) fn take_buffers(&mut self) -> Breakpoints {
         self.breakpoints.take_buffers()
     }

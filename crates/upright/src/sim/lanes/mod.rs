@@ -310,11 +310,14 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
     let (mut now, mut next_now) = (a, b);
     let (mut t1, mut at_breakpoint) = ([0.0; N], [false; N]);
     let (mut next, mut in_lanes) = (0, 0);
-    // A finished run: its result out, its buffers back (the run is not moved:
-    // its lane is emptied after).
-    let done = |args: &mut Args, i: usize, r: ManyResult, run: &mut Run| {
-        (args.on_result)(i, r);
-        args.ws.spare.push(run.take_buffers());
+    // A finished run: its result out, its buffers back, its lane emptied (the
+    // run is not moved out: a `Run` is 1.8 kB).
+    let done = |args: &mut Args, lane: &mut Option<(usize, Run)>, r: ManyResult| {
+        if let Some((i, run)) = lane {
+            (args.on_result)(*i, r);
+            args.ws.spare.push(run.take_buffers());
+        }
+        *lane = None;
     };
     loop {
         let mut live = 0;
@@ -362,7 +365,7 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
                         break;
                     }
                 }
-                let Some((i, run)) = &mut runs[l] else {
+                let Some((_, run)) = &mut runs[l] else {
                     // No case left: the lane idles on a harmless state.
                     now.set_idle(l);
                     clock.off(l);
@@ -381,13 +384,9 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
                         now.store(l, &mut run.now);
                         book.store(l, run);
                         let r = Ok(run.result());
-                        done(&mut args, *i, r, run);
-                        runs[l] = None;
+                        done(&mut args, &mut runs[l], r);
                     }
-                    Err(e) => {
-                        done(&mut args, *i, Err(e), run);
-                        runs[l] = None;
-                    }
+                    Err(e) => done(&mut args, &mut runs[l], Err(e)),
                 }
             }
         }
@@ -411,7 +410,7 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
         // runs' (set after the swap below).
         let mut reset = [false; N];
         for l in 0..N {
-            let Some((i, run)) = &mut runs[l] else {
+            let Some((_, run)) = &mut runs[l] else {
                 continue;
             };
             if quiet[l] {
@@ -440,8 +439,7 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
                 Ok(false) => Ok(run.result()),
                 Err(e) => Err(e),
             };
-            done(&mut args, *i, r, run);
-            runs[l] = None;
+            done(&mut args, &mut runs[l], r);
         }
         // The quiet lanes' states move to their step ends; the others take their
         // runs' (an emptied lane is set when it is refilled or idles). The
