@@ -16,10 +16,11 @@ use upright::{simulate_many, LaneWorkspace, Lanes, Population, Scenario, StopRul
 
 const CASES: u64 = 1024;
 
-fn cases(profile: &str) -> Vec<Scenario> {
+/// The first `n` default-population passengers in the scenario `profile` sets.
+fn cases(profile: &str, n: u64) -> Vec<Scenario> {
     let base = load_str(profile, None, &[]).unwrap().scenario;
     let population = Population::default();
-    (0..CASES)
+    (0..n)
         .map(|i| population.draw(1, i).scenario(&base))
         .collect()
 }
@@ -33,7 +34,7 @@ fn lanes(c: &mut Criterion) {
              jerk_mps3 = 3.7\npeak_mps2 = -0.4\nhold_s = 2.0\n",
         ),
     ] {
-        let scenarios = cases(profile);
+        let scenarios = cases(profile, CASES);
         let mut g = c.benchmark_group(format!("lanes/{name}"));
         g.throughput(Throughput::Elements(CASES));
         for path in Lanes::paths() {
@@ -73,11 +74,7 @@ fn lanes(c: &mut Criterion) {
 /// workspace per rayon split (`map_init`).
 fn two_threads(c: &mut Criterion) {
     const TWO_CASES: u64 = 8192;
-    let base = load_str("", None, &[]).unwrap().scenario;
-    let population = Population::default();
-    let scenarios: Vec<Scenario> = (0..TWO_CASES)
-        .map(|i| population.draw(1, i).scenario(&base))
-        .collect();
+    let scenarios = cases("", TWO_CASES);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()

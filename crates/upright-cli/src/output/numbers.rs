@@ -47,7 +47,7 @@ fn with_num<R>(x: f64, f: impl FnOnce(&str) -> R) -> R {
         f(if x.is_sign_negative() { "-0" } else { "0" })
     } else if (1e-4..1e9).contains(&a) && !may_be_a_tie(x) {
         // Here `zmij` writes the plain form too, with `.0` after a whole number
-        // (`0.0`, `-0.0`, `123.0`), which `{}` leaves out.
+        // (`123.0`), which `{}` leaves out.
         let mut b = zmij::Buffer::new();
         let s = b.format_finite(x);
         f(s.strip_suffix(".0").unwrap_or(s))

@@ -623,10 +623,9 @@ pub fn run_chunked_in<T: Send>(
 /// neither the writing nor the slowest block of a chunk leaves a core idle), and
 /// memory holds at most `2 × CHUNKS_AHEAD + 1` chunks of results (the chunks
 /// started and not yet handed on, at most twice as many as run at once, and the
-/// one in the sink). When `sink` stops,
-/// the chunks already started are finished and dropped. Called from a thread of
-/// the pool itself (which must not block), the chunks run one after another
-/// instead.
+/// one in the sink). When `sink` stops, the chunks already started are finished
+/// and dropped. Called from a thread of the pool itself (which must not block),
+/// the chunks run one after another instead.
 pub(crate) fn each_chunk<T: Send>(
     pool: Option<&rayon::ThreadPool>,
     n: u64,
