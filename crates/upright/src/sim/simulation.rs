@@ -198,6 +198,7 @@ pub(crate) struct Run<'a, 'k, 's> {
 impl<'a, 'k, 's> Run<'a, 'k, 's> {
     /// Starts a run of the (validated) scenario `s` at t = 0, in the buffers
     /// (delay line, breakpoints) of an earlier run, stopping by `stop`.
+    #[inline(always)]
     pub(crate) fn new(
         s: &'a Scenario,
         stop: StopRule,

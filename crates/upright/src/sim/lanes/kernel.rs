@@ -194,7 +194,8 @@ struct Delayed<const N: usize> {
     read: [u64; N],
     theta: [f64; N],
     omega: [f64; N],
-    /// The delayed θ̈ (acceleration feedback), 0 when not read.
+    /// The delayed θ̈ (acceleration feedback; stale where not read: see
+    /// [`Readings`]).
     alpha: [f64; N],
     /// The vehicle's acceleration there (it depends on the time only), and in
     /// the body's frame \[m/s²\].
@@ -215,6 +216,13 @@ impl<const N: usize> Default for Delayed<N> {
         }
     }
 }
+
+/// A step's two [`Delayed`] readings (its middle's, its end's), kept by the engine
+/// between steps: each step writes every value it then reads (a lane that reads
+/// nothing keeps stale ones, which the model's selects pass over), so they are not
+/// cleared per step (their zeroing was ≈ 5 % of the AVX-512 engine's samples).
+#[derive(Debug, Clone, Default)]
+pub struct Readings<const N: usize>([Delayed<N>; 2]);
 
 /// The delay line's readings of every lane at (t, side) into `out` (the segment
 /// search in scalar code, the Hermite interpolation lane-wise). (In place: a
@@ -660,6 +668,7 @@ pub fn step<V: Chunk, const N: usize>(
     now: &Now<N>,
     t1: &[f64; N],
     end: &mut Now<N>,
+    readings: &mut Readings<N>,
 ) {
     // (Known at compile time; `drive_avx512` instantiates the chunks it does not
     // take too, so this cannot be a `const` assertion.)
@@ -678,11 +687,11 @@ pub fn step<V: Chunk, const N: usize>(
     for l in 0..N {
         present[l] = mask(lines[l].is_some());
     }
-    let (mut mid, mut at_end) = (Delayed::default(), Delayed::default());
-    read_delayed::<V, N>(k, lines, window, &present, &tm, true, &mut mid);
-    read_delayed::<V, N>(k, lines, window, &present, t1, false, &mut at_end);
+    let Readings([mid, at_end]) = readings;
+    read_delayed::<V, N>(k, lines, window, &present, &tm, true, mid);
+    read_delayed::<V, N>(k, lines, window, &present, t1, false, at_end);
     for c in (0..N).step_by(V::LANES) {
-        chunk_step::<V, N>(k, (&mid, &at_end), now, t1, end, c);
+        chunk_step::<V, N>(k, (mid, at_end), now, t1, end, c);
     }
 }
 

@@ -43,7 +43,7 @@ use crate::sim::recorder::Rows;
 use crate::sim::simulation::{simulate_with, Run, RunHooks, RunOptions, StopRule, Workspace};
 use book::Book;
 use clock::Clock;
-use kernel::{covers, Consts, Lines, Now};
+use kernel::{covers, Consts, Lines, Now, Readings};
 use std::sync::atomic::AtomicBool;
 use vector::Chunk;
 
@@ -303,6 +303,7 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
     let mut book = Book::<N>::default();
     let mut window = window::Window::<N>::default();
     let mut clock = Clock::<N>::default();
+    let mut readings = Readings::<N>::default();
     // The lanes' states at their last step ends, and the buffer the next step's
     // ends go into; swapped after each step.
     let mut buffers = [Now::<N>::default(), Now::<N>::default()];
@@ -396,7 +397,7 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
         let mut lines: Lines<N> = runs
             .each_mut()
             .map(|r| r.as_mut().map(|(_, run)| &mut run.history));
-        kernel::step::<V, N>(&k, &mut lines, &mut window, now, &t1, next_now);
+        kernel::step::<V, N>(&k, &mut lines, &mut window, now, &t1, next_now, &mut readings);
         let end = &*next_now;
         // A breakpoint's right limit that equals the left one needs no scalar
         // step.
