@@ -53,8 +53,24 @@ pub fn hermite_all<const N: usize>(
 /// [`hermite`] on each, with the basis computed once).
 #[inline(always)]
 pub fn interpolate(a: &Node, b: &Node, t: f64) -> (f64, f64) {
+    let inv_h = if a.inv_h > 0.0 {
+        a.inv_h
+    } else {
+        1.0 / (b.t - a.t)
+    };
+    interpolate_in(a, b, t, inv_h)
+}
+
+/// [`interpolate`] with the segment's 1/h given: `a.inv_h`, wherever `b` was
+/// pushed after `a` ([`History::push`] caches it, the same bits as computed), as
+/// the lane engine reads it: every segment of a delay line (not a [`Step`]'s own
+/// start, which is copied before its end is pushed) has it.
+///
+/// [`Step`]: crate::sim::simulation::Step
+#[inline(always)]
+pub fn interpolate_in(a: &Node, b: &Node, t: f64, inv_h: f64) -> (f64, f64) {
     let h = b.t - a.t;
-    let s = (t - a.t) * if a.inv_h > 0.0 { a.inv_h } else { 1.0 / h };
+    let s = (t - a.t) * inv_h;
     let s2 = s * s;
     let s3 = s2 * s;
     let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
@@ -98,22 +114,24 @@ impl History {
 
     /// Appends a node; times must increase.
     pub fn push(&mut self, node: Node) {
-        self.push_with(node, true);
+        let inv_h = self
+            .nodes
+            .last()
+            .map_or(0.0, |prev| 1.0 / (node.t - prev.t));
+        self.push_after(node, inv_h);
     }
 
-    /// [`History::push`], with `cache_inv_h` whether the previous node keeps 1/h
-    /// of the segment the new one closes, which [`interpolate`] otherwise
-    /// computes from the same two times (the same bits either way): a scalar
-    /// reading saves a division, a lane reading, which computes both, nothing, so
-    /// the lane engine does not pay for it.
+    /// [`History::push`], with the previous node's `inv_h` given: 1/h of the
+    /// segment the new node closes, `1.0 / (node.t − prev.t)` (which
+    /// [`interpolate`] would otherwise compute from the same two times, the same
+    /// bits). The lane engine computes it lane-wise, for every lane at once.
     #[inline(always)]
-    pub(crate) fn push_with(&mut self, node: Node, cache_inv_h: bool) {
+    pub(crate) fn push_after(&mut self, node: Node, inv_h: f64) {
         self.last_read = None;
         if let Some(prev) = self.nodes.last_mut() {
             debug_assert!(prev.t < node.t);
-            if cache_inv_h {
-                prev.inv_h = 1.0 / (node.t - prev.t);
-            }
+            debug_assert_eq!(inv_h.to_bits(), (1.0 / (node.t - prev.t)).to_bits());
+            prev.inv_h = inv_h;
         }
         self.nodes.push(node);
     }

@@ -15,7 +15,7 @@ use crate::sim::dynamics::{
     POLY_SHORT_MAX_RAD,
 };
 use crate::sim::equations::{Model, Observation};
-use crate::sim::history::{interpolate, History, Node, Reading};
+use crate::sim::history::{interpolate_in, History, Node, Reading};
 use crate::sim::integrator::{midpoint, rk4_step};
 use crate::sim::lanes::mask::{mask, select};
 use crate::sim::lanes::vector::Chunk;
@@ -315,7 +315,8 @@ fn read_delayed<V: Chunk, const N: usize>(
         b_omega,
         b_alpha,
     } = seg;
-    // `History::at`'s interpolation, lane-wise.
+    // `History::at`'s interpolation, lane-wise (with the 1/h that every segment
+    // of a delay line caches: `interpolate_in`).
     for l in 0..N {
         let a = Node {
             t: a_t[l],
@@ -333,7 +334,7 @@ fn read_delayed<V: Chunk, const N: usize>(
             alpha_right: 0.0,
             inv_h: 0.0,
         };
-        let (a, b) = interpolate(&a, &b, tq[l]);
+        let (a, b) = interpolate_in(&a, &b, tq[l], a.inv_h);
         dth[l] = select(between[l], a, dth[l]);
         dom[l] = select(between[l], b, dom[l]);
     }
