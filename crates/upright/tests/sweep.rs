@@ -363,7 +363,7 @@ fn rows_are_the_cases_results_in_order_and_stop_where_declined() {
                 n,
                 chunk,
                 None,
-                |i| (s.scenario(i), i),
+                |i, out| (s.scenario(i).map(|s| out.push(s)), i),
                 |i, c, r, line| {
                     assert_eq!(i, c);
                     if Some(i) == stop_at {

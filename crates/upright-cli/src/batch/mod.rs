@@ -76,8 +76,9 @@ pub(crate) struct Streamed {
 }
 
 /// Evaluates cases `0..n` on `pool` and streams `header` and one CSV line per
-/// case (in case order) to `output` or stdout. `prepare(i)` gives case `i`'s
-/// scenario (or why it has none) and what `row` needs; the cases run on the lane
+/// case (in case order) to `output` or stdout. `prepare(i, out)` pushes case
+/// `i`'s scenario onto `out` (or says why it has none) and gives what `row` needs
+/// ([`upright::batch::run_rows`]); the cases run on the lane
 /// engine ([`upright::batch::run_rows`], the path from [`engine`]), and
 /// `row(i, c, r, line)` appends case `i`'s line (with its newline) to `line` on the
 /// worker thread that ran it and returns a value handed to `on_row`, in order, for
@@ -95,7 +96,7 @@ pub(crate) fn stream_rows<C: Send, T: Send>(
     output: Option<&Path>,
     header: &str,
     what: &str,
-    prepare: impl Fn(u64) -> (Result<Scenario, CaseError>, C) + Sync + Send,
+    prepare: impl Fn(u64, &mut Vec<Scenario>) -> (Result<(), CaseError>, C) + Sync + Send,
     row: impl Fn(u64, C, Result<CaseResult, CaseError>, &mut String) -> T + Sync + Send,
     mut on_row: impl FnMut(u64, T),
 ) -> CliResult<Streamed> {

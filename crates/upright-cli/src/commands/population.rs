@@ -120,11 +120,11 @@ pub fn run(args: &PopulationArgs) -> CliResult {
         args.run.output.as_deref(),
         &header,
         "population",
-        |i| {
+        |i, out| {
             let person = population.draw(seed, i);
-            let s = person.scenario(base);
-            let values = person.row_values(&s);
-            (Ok(s), (person, values))
+            out.push(person.scenario(base));
+            let values = person.row_values(out.last().expect("just pushed"));
+            (Ok(()), (person, values))
         },
         |i, (person, values), r, line| {
             push_case(line, i);

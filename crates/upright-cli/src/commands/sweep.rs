@@ -92,7 +92,7 @@ pub fn run(args: &SweepArgs) -> CliResult {
         args.run.output.as_deref(),
         &header,
         "sweep",
-        |i| (sweep.scenario(i), ()),
+        |i, out| (sweep.scenario(i).map(|s| out.push(s)), ()),
         |i, (), r, line| {
             push_case(line, i);
             for (texts, k) in value_fields.iter().zip(sweep.indices(i)) {
@@ -166,7 +166,10 @@ fn run_peer_cases(args: &SweepArgs, cases: &Path, pool: &rayon::ThreadPool) -> C
         args.run.output.as_deref(),
         "case,foot_off_s,criterion,direction\n",
         "cases",
-        |i| (Ok(scenarios[i as usize].clone()), ()),
+        |i, out| {
+            out.push(scenarios[i as usize].clone());
+            (Ok(()), ())
+        },
         |i, (), r, line| {
             use std::fmt::Write;
             let written = match &r {

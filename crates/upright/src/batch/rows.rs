@@ -69,8 +69,11 @@ impl<C> Default for BlockWork<C> {
 const ROW_BYTES: usize = 384;
 
 /// Evaluates cases `0..n` on `engine` like [`crate::batch::run_chunked_cases`],
-/// each case's result turned into a line of text where it ran: `prepare(i)` gives
-/// case `i`'s scenario (or why it has none) and what `row` needs; `row(i, c, r,
+/// each case's result turned into a line of text where it ran: `prepare(i, out)`
+/// pushes case `i`'s scenario onto `out` and returns `Ok` (or pushes nothing and
+/// says why it has none), with what `row` needs (pushed, not returned: a returned
+/// `Scenario` was copied four times on its way into the block, ≈ 2 % of a
+/// population case); `row(i, c, r,
 /// text)` appends case `i`'s line to `text` and returns the value handed on with
 /// it, or `None` to stop there (it must then append nothing). A case that `cancel`
 /// stopped stops its block too. `sink` gets the blocks ([`BLOCK_CASES`] cases
@@ -85,7 +88,7 @@ pub fn run_rows<C: Send, T: Send>(
     n: u64,
     chunk: u64,
     cancel: Option<&AtomicBool>,
-    prepare: impl Fn(u64) -> (Result<Scenario, CaseError>, C) + Sync + Send,
+    prepare: impl Fn(u64, &mut Vec<Scenario>) -> (Result<(), CaseError>, C) + Sync + Send,
     row: impl Fn(u64, C, Result<CaseResult, CaseError>, &mut String) -> Option<T> + Sync + Send,
     mut sink: impl FnMut(&mut RowBlock<T>) -> bool,
 ) -> u64 {
@@ -97,14 +100,19 @@ pub fn run_rows<C: Send, T: Send>(
         w.results.clear();
         w.results.resize(len, None);
         for (k, i) in (start..end).enumerate() {
-            let (s, c) = prepare(i);
+            let before = w.scenarios.len();
+            let (s, c) = prepare(i, &mut w.scenarios);
             w.contexts.push(c);
+            let pushed = w.scenarios.len() - before;
             match s {
-                Ok(s) => {
+                Ok(()) => {
+                    assert_eq!(pushed, 1, "case {i}: prepare pushes one scenario");
                     w.index.push(k);
-                    w.scenarios.push(s);
                 }
-                Err(e) => w.results[k] = Some(Some(Err(e))),
+                Err(e) => {
+                    assert_eq!(pushed, 0, "case {i}: prepare pushes no scenario on Err");
+                    w.results[k] = Some(Some(Err(e)));
+                }
             }
         }
         let BlockWork {
