@@ -77,8 +77,8 @@ pub(crate) struct Streamed {
 
 /// Evaluates cases `0..n` on `pool` and streams `header` and one CSV line per
 /// case (in case order) to `output` or stdout. `prepare(i, out)` pushes case
-/// `i`'s scenario onto `out` (or says why it has none) and gives what `row` needs
-/// ([`upright::batch::run_rows`]); the cases run on the lane
+/// `i`'s scenario onto `out`, or pushes nothing and says why it has none, and
+/// gives what `row` needs; the cases run on the lane
 /// engine ([`upright::batch::run_rows`], the path from [`engine`]), and
 /// `row(i, c, r, line)` appends case `i`'s line (with its newline) to `line` on the
 /// worker thread that ran it and returns a value handed to `on_row`, in order, for

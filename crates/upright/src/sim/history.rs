@@ -61,10 +61,11 @@ pub fn interpolate(a: &Node, b: &Node, t: f64) -> (f64, f64) {
     interpolate_in(a, b, t, inv_h)
 }
 
-/// [`interpolate`] with the segment's 1/h given: `a.inv_h`, wherever `b` was
-/// pushed after `a` ([`History::push`] caches it, the same bits as computed), as
-/// the lane engine reads it: every segment of a delay line (not a [`Step`]'s own
-/// start, which is copied before its end is pushed) has it.
+/// [`interpolate`] with the segment's 1/h given (`a.inv_h` is not read): the lane
+/// engine passes `a.inv_h` of a delay line's node, which every push caches
+/// ([`History::push`], [`History::push_after`]; the same bits as computed), so
+/// every segment of a delay line has it (not a [`Step`]'s own start, copied
+/// before its end is pushed).
 ///
 /// [`Step`]: crate::sim::simulation::Step
 #[inline(always)]
@@ -126,7 +127,9 @@ impl History {
     /// [`interpolate`] would otherwise compute from the same two times, the same
     /// bits). The lane engine computes it lane-wise, for every lane at once.
     #[inline(always)]
-    pub(crate) fn push_after(&mut self, node: Node, inv_h: f64) {
+    pub(crate) fn push_after(&mut self, mut node: Node, inv_h: f64) {
+        // (Its own 1/h comes with the next node.)
+        node.inv_h = 0.0;
         self.last_read = None;
         if let Some(prev) = self.nodes.last_mut() {
             debug_assert!(prev.t < node.t);

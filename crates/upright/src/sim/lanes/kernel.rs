@@ -176,8 +176,12 @@ impl<const N: usize> Consts<N> {
     }
 }
 
-/// A lane's delay line, or `None` for an empty lane (it reads nothing).
-pub type Lines<'h, const N: usize> = [Option<&'h mut History>; N];
+/// The lanes' delay lines, for the readings that miss their windows (most
+/// steps none: looked up lane by lane then, not gathered every step).
+pub trait Lines {
+    /// Lane `l`'s delay line, `None` for an empty lane (it reads nothing).
+    fn line(&mut self, l: usize) -> Option<&mut History>;
+}
 
 /// What the delay line gives every lane at one time and side: whether the
 /// controller is on, and the delayed (θ, ω) and θ̈ it reads (what
@@ -194,8 +198,7 @@ struct Delayed<const N: usize> {
     read: [u64; N],
     theta: [f64; N],
     omega: [f64; N],
-    /// The delayed θ̈ (acceleration feedback; stale where not read: see
-    /// [`Readings`]).
+    /// The delayed θ̈ (acceleration feedback).
     alpha: [f64; N],
     /// The vehicle's acceleration there (it depends on the time only), and in
     /// the body's frame \[m/s²\].
@@ -218,9 +221,11 @@ impl<const N: usize> Default for Delayed<N> {
 }
 
 /// A step's two [`Delayed`] readings (its middle's, its end's), kept by the engine
-/// between steps: each step writes every value it then reads (a lane that reads
-/// nothing keeps stale ones, which the model's selects pass over), so they are not
-/// cleared per step (their zeroing was ≈ 5 % of the AVX-512 engine's samples).
+/// between steps instead of zeroed per step (28 vector stores a step at 16
+/// lanes): each step writes every value whose result it keeps. A lane that does
+/// not read the delay line keeps stale θ, ω (and θ̈ where acceleration feedback is
+/// off or the controller not yet on); the model computes with them, and its
+/// selects (`read`, `on`) drop those results bit for bit.
 #[derive(Debug, Clone, Default)]
 pub struct Readings<const N: usize>([Delayed<N>; 2]);
 
@@ -230,7 +235,7 @@ pub struct Readings<const N: usize>([Delayed<N>; 2]);
 #[inline(always)]
 fn read_delayed<V: Chunk, const N: usize>(
     k: &Consts<N>,
-    lines: &mut Lines<N>,
+    lines: &mut impl Lines,
     window: &mut Window<N>,
     present: &[u64; N],
     t: &[f64; N],
@@ -284,7 +289,7 @@ fn read_delayed<V: Chunk, const N: usize>(
     while scalar != 0 {
         let l = scalar.trailing_zeros() as usize;
         scalar &= scalar - 1;
-        let Some(h) = lines[l].as_deref_mut() else {
+        let Some(h) = lines.line(l) else {
             continue;
         };
         if read[l] & !hit[l] != 0 {
@@ -324,7 +329,7 @@ fn read_delayed<V: Chunk, const N: usize>(
             omega: a_omega[l],
             alpha_left: 0.0,
             alpha_right: a_alpha[l],
-            inv_h: a_inv_h[l],
+            inv_h: 0.0,
         };
         let b = Node {
             t: b_t[l],
@@ -334,7 +339,7 @@ fn read_delayed<V: Chunk, const N: usize>(
             alpha_right: 0.0,
             inv_h: 0.0,
         };
-        let (a, b) = interpolate_in(&a, &b, tq[l], a.inv_h);
+        let (a, b) = interpolate_in(&a, &b, tq[l], a_inv_h[l]);
         dth[l] = select(between[l], a, dth[l]);
         dom[l] = select(between[l], b, dom[l]);
     }
@@ -660,11 +665,15 @@ impl<const N: usize> Now<N> {
 /// scalar engine's [`rk4_step`], on chunks of lanes), the flush of subnormal
 /// values, and the model's left limit at `t1`, as `Run::advance` does before it
 /// commits the step. (`end` is the lanes' next state buffer: the engine swaps it
-/// with `now` after the step, so a quiet lane's state moves without a copy.)
+/// with `now` after the step, so a quiet lane's state moves without a copy;
+/// `readings` the delay line's readings, kept between steps: [`Readings`];
+/// `present` a mask word per lane, set where the lane holds a run.)
 #[inline(always)]
+#[allow(clippy::too_many_arguments)] // (the lanes' state, each part its own type)
 pub fn step<V: Chunk, const N: usize>(
     k: &Consts<N>,
-    lines: &mut Lines<N>,
+    lines: &mut impl Lines,
+    present: &[u64; N],
     window: &mut Window<N>,
     now: &Now<N>,
     t1: &[f64; N],
@@ -683,14 +692,9 @@ pub fn step<V: Chunk, const N: usize>(
     for l in 0..N {
         tm[l] = midpoint(now.t[l], t1[l]);
     }
-    // (An empty lane has no delay line.)
-    let mut present = [0u64; N];
-    for l in 0..N {
-        present[l] = mask(lines[l].is_some());
-    }
     let Readings([mid, at_end]) = readings;
-    read_delayed::<V, N>(k, lines, window, &present, &tm, true, mid);
-    read_delayed::<V, N>(k, lines, window, &present, t1, false, at_end);
+    read_delayed::<V, N>(k, lines, window, present, &tm, true, mid);
+    read_delayed::<V, N>(k, lines, window, present, t1, false, at_end);
     for c in (0..N).step_by(V::LANES) {
         chunk_step::<V, N>(k, (mid, at_end), now, t1, end, c);
     }

@@ -44,6 +44,7 @@ use crate::sim::simulation::{simulate_with, Run, RunHooks, RunOptions, StopRule,
 use book::Book;
 use clock::Clock;
 use kernel::{covers, Consts, Lines, Now, Readings};
+use mask::mask;
 use std::sync::atomic::AtomicBool;
 use vector::Chunk;
 
@@ -292,6 +293,14 @@ unsafe fn drive_avx2<const N: usize>(args: Args) -> usize {
     drive::<N, vector::Y4>(args)
 }
 
+/// A lane's delay line is its run's.
+impl<const N: usize> Lines for [Option<(usize, Run<'_, '_, '_>)>; N] {
+    #[inline(always)]
+    fn line(&mut self, l: usize) -> Option<&mut History> {
+        self[l].as_mut().map(|(_, run)| &mut run.history)
+    }
+}
+
 /// The engine: fills the lanes with runs, steps them together, refills a lane as
 /// its run ends.
 #[inline(always)]
@@ -322,10 +331,15 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
     };
     loop {
         let mut live = 0;
+        // The lanes that hold a run this step (a mask word each).
+        let mut present = [0u64; N];
         // Grid steps lane-wise; every other lane's next step from its run.
         let grid = clock.next(&now.t, &mut t1);
         for l in 0..N {
             if grid[l] {
+                // (A lane's clock is on only while it holds a run.)
+                debug_assert!(runs[l].is_some());
+                present[l] = mask(true);
                 at_breakpoint[l] = false;
                 live += 1;
                 continue;
@@ -378,6 +392,7 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
                     Ok(Some((t, bp))) => {
                         clock.load(l, run);
                         (t1[l], at_breakpoint[l]) = (t, bp);
+                        present[l] = mask(true);
                         live += 1;
                         break;
                     }
@@ -394,12 +409,10 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
         if live == 0 {
             return in_lanes;
         }
-        let mut lines: Lines<N> = runs
-            .each_mut()
-            .map(|r| r.as_mut().map(|(_, run)| &mut run.history));
         kernel::step::<V, N>(
             &k,
-            &mut lines,
+            &mut runs,
+            &present,
             &mut window,
             now,
             &t1,
