@@ -53,25 +53,8 @@ pub fn hermite_all<const N: usize>(
 /// [`hermite`] on each, with the basis computed once).
 #[inline(always)]
 pub fn interpolate(a: &Node, b: &Node, t: f64) -> (f64, f64) {
-    let inv_h = if a.inv_h > 0.0 {
-        a.inv_h
-    } else {
-        1.0 / (b.t - a.t)
-    };
-    interpolate_in(a, b, t, inv_h)
-}
-
-/// [`interpolate`] with the segment's 1/h given (`a.inv_h` is not read): the lane
-/// engine passes `a.inv_h` of a delay line's node, which every push caches
-/// ([`History::push`], [`History::push_after`]; the same bits as computed), so
-/// every segment of a delay line has it (not a [`Step`]'s own start, copied
-/// before its end is pushed).
-///
-/// [`Step`]: crate::sim::simulation::Step
-#[inline(always)]
-pub fn interpolate_in(a: &Node, b: &Node, t: f64, inv_h: f64) -> (f64, f64) {
     let h = b.t - a.t;
-    let s = (t - a.t) * inv_h;
+    let s = (t - a.t) * if a.inv_h > 0.0 { a.inv_h } else { 1.0 / h };
     let s2 = s * s;
     let s3 = s2 * s;
     let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
@@ -115,26 +98,22 @@ impl History {
 
     /// Appends a node; times must increase.
     pub fn push(&mut self, node: Node) {
-        let inv_h = self
-            .nodes
-            .last()
-            .map_or(0.0, |prev| 1.0 / (node.t - prev.t));
-        self.push_after(node, inv_h);
+        self.push_with(node, true);
     }
 
-    /// [`History::push`], with the previous node's `inv_h` given: 1/h of the
-    /// segment the new node closes, `1.0 / (node.t − prev.t)` (which
-    /// [`interpolate`] would otherwise compute from the same two times, the same
-    /// bits). The lane engine computes it lane-wise, for every lane at once.
+    /// [`History::push`], with `cache_inv_h` whether the previous node keeps 1/h
+    /// of the segment the new one closes, which [`interpolate`] otherwise
+    /// computes from the same two times (the same bits either way): a scalar
+    /// reading saves a division, a lane reading, which computes both, nothing, so
+    /// the lane engine does not pay for it.
     #[inline(always)]
-    pub(crate) fn push_after(&mut self, mut node: Node, inv_h: f64) {
-        // (Its own 1/h comes with the next node.)
-        node.inv_h = 0.0;
+    pub(crate) fn push_with(&mut self, node: Node, cache_inv_h: bool) {
         self.last_read = None;
         if let Some(prev) = self.nodes.last_mut() {
             debug_assert!(prev.t < node.t);
-            debug_assert_eq!(inv_h.to_bits(), (1.0 / (node.t - prev.t)).to_bits());
-            prev.inv_h = inv_h;
+            if cache_inv_h {
+                prev.inv_h = 1.0 / (node.t - prev.t);
+            }
         }
         self.nodes.push(node);
     }

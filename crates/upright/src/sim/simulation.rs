@@ -324,7 +324,7 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
         let (t0, x0, dx0) = (now.t, now.inner, now.obs.inner_rate);
         now.obs = obs;
         (now.t, now.theta, now.omega, now.inner) = (t1, th1, om1, x1);
-        let end = self.push_node(t0, (t1, th1, om1, obs.alpha_radps2), 1.0 / (t1 - start.t));
+        let end = self.push_node(t0, (t1, th1, om1, obs.alpha_radps2), true);
         Step {
             start,
             end,
@@ -338,15 +338,14 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
     /// The delay line's node at the end of a step from `t0`: (t1, θ, ω, θ̈ there)
     /// appended (returned), and what no later query reaches forgotten. Only that:
     /// [`Run::commit`] also makes it the state; the lane engine, which keeps the
-    /// state of a quiet step in its lanes, calls this alone. `inv_h` is 1/h of the
-    /// step, `1.0 / (t1 − t0)`, which the delay line's last node (at `t0`) keeps
-    /// ([`History::push_after`]).
+    /// state of a quiet step in its lanes, calls this alone, with `cache_inv_h`
+    /// false ([`History::push_with`]: its readings compute 1/h lane-wise anyway).
     #[inline(always)]
     pub(crate) fn push_node(
         &mut self,
         t0: f64,
         (t1, th1, om1, alpha): (f64, f64, f64, f64),
-        inv_h: f64,
+        cache_inv_h: bool,
     ) -> Node {
         let end = Node {
             t: t1,
@@ -356,7 +355,7 @@ impl<'a, 'k, 's> Run<'a, 'k, 's> {
             alpha_right: alpha,
             inv_h: 0.0,
         };
-        self.history.push_after(end, inv_h);
+        self.history.push_with(end, cache_inv_h);
         // (The delay only when there is something to forget: its `match` was a
         // part of every lane-step.)
         if self.history.may_forget() {

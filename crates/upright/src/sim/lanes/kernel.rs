@@ -15,7 +15,7 @@ use crate::sim::dynamics::{
     POLY_SHORT_MAX_RAD,
 };
 use crate::sim::equations::{Model, Observation};
-use crate::sim::history::{interpolate_in, History, Node, Reading};
+use crate::sim::history::{interpolate, History, Node, Reading};
 use crate::sim::integrator::{midpoint, rk4_step};
 use crate::sim::lanes::mask::{mask, select};
 use crate::sim::lanes::vector::Chunk;
@@ -320,8 +320,7 @@ fn read_delayed<V: Chunk, const N: usize>(
         b_omega,
         b_alpha,
     } = seg;
-    // `History::at`'s interpolation, lane-wise (with the 1/h that every segment
-    // of a delay line caches: `interpolate_in`).
+    // `History::at`'s interpolation, lane-wise.
     for l in 0..N {
         let a = Node {
             t: a_t[l],
@@ -329,7 +328,7 @@ fn read_delayed<V: Chunk, const N: usize>(
             omega: a_omega[l],
             alpha_left: 0.0,
             alpha_right: a_alpha[l],
-            inv_h: 0.0,
+            inv_h: a_inv_h[l],
         };
         let b = Node {
             t: b_t[l],
@@ -339,7 +338,7 @@ fn read_delayed<V: Chunk, const N: usize>(
             alpha_right: 0.0,
             inv_h: 0.0,
         };
-        let (a, b) = interpolate_in(&a, &b, tq[l], a_inv_h[l]);
+        let (a, b) = interpolate(&a, &b, tq[l]);
         dth[l] = select(between[l], a, dth[l]);
         dom[l] = select(between[l], b, dom[l]);
     }

@@ -428,12 +428,6 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
             right_limit[l] = at_breakpoint[l] & !same[l];
         }
         let quiet = book.quiet(&t1, &right_limit, end);
-        // Each step's 1/h, which its start's node keeps ([`Run::push_node`]; the
-        // lanes' readings use it: `kernel::read_delayed`), for all lanes at once.
-        let mut inv_h = [0.0; N];
-        for l in 0..N {
-            inv_h[l] = 1.0 / (t1[l] - now.t[l]);
-        }
         // The lanes whose runs went on after scalar code: their states are their
         // runs' (set after the swap below).
         let mut reset = [false; N];
@@ -445,7 +439,7 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
                 // `book.quiet` did the bookkeeping, the swap below moves the
                 // state; only the delay line's node is the run's.
                 let node = (t1[l], end.theta[l], end.omega[l], end.obs.alpha[l]);
-                run.push_node(now.t[l], node, inv_h[l]);
+                run.push_node(now.t[l], node, false);
                 clock.quiet(l);
                 continue;
             }
