@@ -74,8 +74,8 @@ const ROW_BYTES: usize = 384;
 /// returns why it has none (else it panics), and with either what `row` needs.
 /// (The scenario is pushed, not returned: a returned `Scenario` was copied four
 /// times on its way into the block.) `row(i, c, r, text)` appends case `i`'s line
-/// to `text` and returns the value handed on with it, or `None` to stop there (it must then append nothing). A case that `cancel`
-/// stopped stops its block too. `sink` gets the blocks ([`BLOCK_CASES`] cases
+/// to `text` and returns the value handed on with it, or `None` to stop there (it
+/// must then append nothing). A case that `cancel` stopped stops its block too. `sink` gets the blocks ([`BLOCK_CASES`] cases
 /// each) in case order on the calling thread and returns `false` to stop; a block
 /// with [`RowBlock::stopped`] is the last it gets. Chunks of `chunk` cases run on
 /// `pool` (the current pool when `None`), the next ones while `sink` takes one.
@@ -102,14 +102,14 @@ pub fn run_rows<C: Send, T: Send>(
             let before = w.scenarios.len();
             let (s, c) = prepare(i, &mut w.scenarios);
             w.contexts.push(c);
-            let len = w.scenarios.len();
+            let after = w.scenarios.len();
             match s {
                 Ok(()) => {
-                    assert_eq!(len, before + 1, "case {i}: prepare pushes one scenario");
+                    assert_eq!(after, before + 1, "case {i}: prepare pushes one scenario");
                     w.index.push(k);
                 }
                 Err(e) => {
-                    assert_eq!(len, before, "case {i}: prepare pushes no scenario on Err");
+                    assert_eq!(after, before, "case {i}: prepare pushes no scenario on Err");
                     w.results[k] = Some(Some(Err(e)));
                 }
             }

@@ -176,8 +176,9 @@ impl<const N: usize> Consts<N> {
     }
 }
 
-/// The lanes' delay lines, for the readings that miss their windows (most
-/// steps none: looked up lane by lane then, not gathered every step).
+/// The lanes' delay lines, for what scalar code reads of them: the readings that
+/// miss their windows, and the delayed θ̈ of acceleration feedback (most steps
+/// neither: looked up lane by lane then, not gathered every step).
 pub trait Lines {
     /// Lane `l`'s delay line, `None` for an empty lane (it reads nothing).
     fn line(&mut self, l: usize) -> Option<&mut History>;
@@ -225,7 +226,8 @@ impl<const N: usize> Default for Delayed<N> {
 /// lanes): each step writes every value whose result it keeps. A lane that does
 /// not read the delay line keeps stale θ, ω (and θ̈ where acceleration feedback is
 /// off or the controller not yet on); the model computes with them, and its
-/// selects (`read`, `on`) drop those results bit for bit.
+/// selects (`read`; `accel_gain ≠ 0`, then `on`) drop those results bit for bit
+/// (an empty lane's results are not used at all).
 #[derive(Debug, Clone, Default)]
 pub struct Readings<const N: usize>([Delayed<N>; 2]);
 
