@@ -75,8 +75,9 @@ const ROW_BYTES: usize = 384;
 /// (The scenario is pushed, not returned: a returned `Scenario` was copied four
 /// times on its way into the block.) `row(i, c, r, text)` appends case `i`'s line
 /// to `text` and returns the value handed on with it, or `None` to stop there (it
-/// must then append nothing). A case that `cancel` stopped stops its block too. `sink` gets the blocks ([`BLOCK_CASES`] cases
-/// each) in case order on the calling thread and returns `false` to stop; a block
+/// must then append nothing). A case that `cancel` stopped stops its block too.
+/// `sink` gets the blocks ([`BLOCK_CASES`] cases each) in case order on the
+/// calling thread and returns `false` to stop; a block
 /// with [`RowBlock::stopped`] is the last it gets. Chunks of `chunk` cases run on
 /// `pool` (the current pool when `None`), the next ones while `sink` takes one.
 /// Returns the number of cases whose blocks were handed on.

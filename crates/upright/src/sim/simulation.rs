@@ -197,7 +197,9 @@ pub(crate) struct Run<'a, 'k, 's> {
 
 impl<'a, 'k, 's> Run<'a, 'k, 's> {
     /// Starts a run of the (validated) scenario `s` at t = 0, in the buffers
-    /// (delay line, breakpoints) of an earlier run, stopping by `stop`.
+    /// (delay line, breakpoints) of an earlier run, stopping by `stop`. (Inlined:
+    /// the lane engine then builds the 1.8 kB `Run` in its lane; returned from a
+    /// call, it was written twice by `memcpy`.)
     #[inline(always)]
     pub(crate) fn new(
         s: &'a Scenario,
