@@ -286,11 +286,18 @@ unsafe fn drive_avx512<const N: usize>(args: Args) -> usize {
 }
 
 /// [`drive`] compiled for AVX2, on chunks of four lanes (no FMA: the scalar engine
-/// has none, and Rust never contracts on its own anyway).
+/// has none, and Rust never contracts on its own anyway), taken two at a time
+/// ([`vector::Pair`]) where the lane count allows: 5–8 % faster at the default
+/// eight lanes (docs/performance.md, "Session 12"). AVX-512's chunks of eight
+/// gained nothing from pairing, so they stay single.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn drive_avx2<const N: usize>(args: Args) -> usize {
-    drive::<N, vector::Y4>(args)
+    if N.is_multiple_of(2 * vector::Y4::LANES) {
+        drive::<N, vector::Pair<vector::Y4>>(args)
+    } else {
+        drive::<N, vector::Y4>(args)
+    }
 }
 
 /// A lane's delay line is its run's.

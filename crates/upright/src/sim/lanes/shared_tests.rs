@@ -9,7 +9,7 @@
 //! trapezoid's edges) and random bit patterns. A NaN result counts as one NaN:
 //! Rust leaves its sign and payload open.
 
-use super::vector::{Chunk, L};
+use super::vector::{Chunk, Pair, L};
 use crate::model::controller::{clamp, pd_command_nm, torque_acceleration_nmps2};
 use crate::model::profile::trapezoid_mps2;
 use crate::sim::dynamics::{
@@ -202,6 +202,7 @@ fn chunks_equal_f64<V: Chunk>(seed: u64, rounds: usize) {
 fn every_chunk_type_equals_f64_on_every_shared_function() {
     chunks_equal_f64::<L<16>>(1, 20_000);
     chunks_equal_f64::<L<4>>(2, 20_000);
+    chunks_equal_f64::<Pair<L<4>>>(5, 10_000);
     #[cfg(target_arch = "x86_64")]
     {
         if is_x86_feature_detected!("avx2") {
@@ -219,6 +220,7 @@ fn every_chunk_type_equals_f64_on_every_shared_function() {
 #[target_feature(enable = "avx2")]
 unsafe fn avx2() {
     chunks_equal_f64::<super::vector::Y4>(3, 40_000);
+    chunks_equal_f64::<Pair<super::vector::Y4>>(6, 40_000);
 }
 
 #[cfg(target_arch = "x86_64")]

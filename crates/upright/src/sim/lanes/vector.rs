@@ -1,6 +1,7 @@
 //! Chunks of lanes the kernel computes on: [`Real`] numbers that are a vector
 //! register of lanes (`Z8`: eight in an AVX-512 register, `Y4`: four in an AVX2
-//! one), or an array of them in plain Rust (`L`, the portable path). Every
+//! one; `Pair`: two of a kind side by side), or an array of them in plain Rust
+//! (`L`, the portable path). Every
 //! operation is the `f64` one lane by lane (no fused multiply-add, the `f64`
 //! operators' comparisons), so the shared physics gives the scalar engine's bits
 //! on every chunk (a NaN counting as one NaN: Rust leaves the sign and payload of
@@ -195,6 +196,142 @@ impl<const N: usize> Chunk for L<N> {
             bits |= u64::from(b) << l;
         }
         bits
+    }
+}
+
+/// Two chunks side by side (the first's lanes, then the second's), every
+/// operation done on both, in the same order on each half, so each lane gets the
+/// same bits as in a single chunk. The halves' dependency chains (RK4's stages,
+/// the polynomials' Horner steps, θ̈'s division) are independent, and their
+/// instructions come interleaved; on AVX2 that ran the lane engine 5–8 % faster
+/// than one chunk at a time (docs/performance.md, "Session 12").
+#[derive(Clone, Copy)]
+pub struct Pair<V>(V, V);
+
+/// [`Pair`]'s truth values: each half's.
+#[derive(Clone, Copy)]
+pub struct PairMask<M>(M, M);
+
+#[allow(clippy::assign_op_pattern)] // (one macro for every operator)
+mod pair_ops {
+    use super::{Pair, PairMask};
+    use crate::sim::real::Real;
+    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+    macro_rules! pair_op {
+        ($tr:ident, $f:ident) => {
+            impl<V: Real> $tr for Pair<V> {
+                type Output = Pair<V>;
+                #[inline(always)]
+                fn $f(self, o: Pair<V>) -> Pair<V> {
+                    Pair(self.0.$f(o.0), self.1.$f(o.1))
+                }
+            }
+        };
+    }
+    pair_op!(Add, add);
+    pair_op!(Sub, sub);
+    pair_op!(Mul, mul);
+    pair_op!(Div, div);
+
+    macro_rules! mask_op {
+        ($tr:ident, $f:ident) => {
+            impl<M: $tr<Output = M>> $tr for PairMask<M> {
+                type Output = PairMask<M>;
+                #[inline(always)]
+                fn $f(self, o: PairMask<M>) -> PairMask<M> {
+                    PairMask(self.0.$f(o.0), self.1.$f(o.1))
+                }
+            }
+        };
+    }
+    mask_op!(BitAnd, bitand);
+    mask_op!(BitOr, bitor);
+
+    impl<V: Real> Neg for Pair<V> {
+        type Output = Pair<V>;
+        #[inline(always)]
+        fn neg(self) -> Pair<V> {
+            Pair(-self.0, -self.1)
+        }
+    }
+
+    impl<M: Not<Output = M>> Not for PairMask<M> {
+        type Output = PairMask<M>;
+        #[inline(always)]
+        fn not(self) -> PairMask<M> {
+            PairMask(!self.0, !self.1)
+        }
+    }
+}
+
+impl<V: Chunk> Sealed for Pair<V> {}
+
+impl<V: Chunk> Real for Pair<V> {
+    type Mask = PairMask<V::Mask>;
+    #[inline(always)]
+    fn splat(v: f64) -> Pair<V> {
+        Pair(V::splat(v), V::splat(v))
+    }
+    #[inline(always)]
+    fn abs(self) -> Pair<V> {
+        Pair(self.0.abs(), self.1.abs())
+    }
+    #[inline(always)]
+    fn less(self, o: Pair<V>) -> Self::Mask {
+        PairMask(self.0.less(o.0), self.1.less(o.1))
+    }
+    #[inline(always)]
+    fn greater(self, o: Pair<V>) -> Self::Mask {
+        PairMask(self.0.greater(o.0), self.1.greater(o.1))
+    }
+    #[inline(always)]
+    fn at_most(self, o: Pair<V>) -> Self::Mask {
+        PairMask(self.0.at_most(o.0), self.1.at_most(o.1))
+    }
+    #[inline(always)]
+    fn at_least(self, o: Pair<V>) -> Self::Mask {
+        PairMask(self.0.at_least(o.0), self.1.at_least(o.1))
+    }
+    #[inline(always)]
+    fn equal(self, o: Pair<V>) -> Self::Mask {
+        PairMask(self.0.equal(o.0), self.1.equal(o.1))
+    }
+    #[inline(always)]
+    fn differs(self, o: Pair<V>) -> Self::Mask {
+        PairMask(self.0.differs(o.0), self.1.differs(o.1))
+    }
+    #[inline(always)]
+    fn select(m: Self::Mask, a: Pair<V>, b: Pair<V>) -> Pair<V> {
+        Pair(V::select(m.0, a.0, b.0), V::select(m.1, a.1, b.1))
+    }
+}
+
+impl<V: Chunk> Chunk for Pair<V> {
+    const LANES: usize = 2 * V::LANES;
+    #[inline(always)]
+    fn load(a: &[f64]) -> Pair<V> {
+        Pair(V::load(a), V::load(&a[V::LANES..]))
+    }
+    #[inline(always)]
+    fn store(self, a: &mut [f64]) {
+        let (lo, hi) = a.split_at_mut(V::LANES);
+        self.0.store(lo);
+        self.1.store(hi);
+    }
+    #[inline(always)]
+    fn mask(w: &[u64]) -> Self::Mask {
+        PairMask(V::mask(w), V::mask(&w[V::LANES..]))
+    }
+    #[inline(always)]
+    fn store_mask(m: Self::Mask, w: &mut [u64]) {
+        let (lo, hi) = w.split_at_mut(V::LANES);
+        V::store_mask(m.0, lo);
+        V::store_mask(m.1, hi);
+    }
+    #[inline(always)]
+    fn bits(m: Self::Mask) -> u64 {
+        V::bits(m.0) | (V::bits(m.1) << V::LANES)
     }
 }
 
@@ -444,6 +581,7 @@ mod tests {
         let a = [1.5, -0.0, f64::NAN, f64::INFINITY, -2.25, 0.0, 3e-310, -7.0];
         let b = [1.5, 0.0, 1.0, f64::INFINITY, 4.0, f64::NAN, -1e300, 2.0];
         check::<L<8>>(&a, &b);
+        check::<Pair<L<4>>>(&a, &b);
         #[cfg(target_arch = "x86_64")]
         {
             if is_x86_feature_detected!("avx2") {
@@ -477,11 +615,12 @@ mod tests {
                 && panics(|| V::store_mask(V::mask(&w), &mut [0; 16][..n]))
         }
         assert!(short_slices_panic::<L<4>>());
+        assert!(short_slices_panic::<Pair<L<4>>>());
         #[cfg(target_arch = "x86_64")]
         {
             #[target_feature(enable = "avx2")]
             unsafe fn avx2() -> bool {
-                short_slices_panic::<Y4>()
+                short_slices_panic::<Y4>() && short_slices_panic::<Pair<Y4>>()
             }
             #[target_feature(enable = "avx512f")]
             unsafe fn avx512() -> bool {
@@ -502,6 +641,7 @@ mod tests {
     #[target_feature(enable = "avx2")]
     unsafe fn check_avx2(a: &[f64; 8], b: &[f64; 8]) {
         check::<Y4>(a, b);
+        check::<Pair<Y4>>(a, b);
     }
 
     #[cfg(target_arch = "x86_64")]
