@@ -2,8 +2,9 @@
 //! one thread, for profilers and cycle counts: `perf stat -e cycles:u,instructions:u
 //! target/release/examples/lanes_cases PATH WIDTH N PROFILE`, PATH one of `avx512`,
 //! `avx2`, `portable`, `off` (the scalar engine), PROFILE `brake-2.5` (the default,
-//! mostly foot-off cases) or `brake-1.0` (normal braking) or `gentle` (−0.4 m/s²: balanced, whole 5 s runs). Prints the number of
-//! model steps taken, for cycles per lane-step.
+//! mostly foot-off cases) or `brake-1.0` (normal braking) or `gentle` (−0.4 m/s²: a
+//! third of the passengers keep balance for the whole 5 s, the others lose it at
+//! ≈ 0.9 s). Prints the number of model steps taken, for cycles per lane-step.
 use upright::files::load_str;
 use upright::{simulate_many, LaneWorkspace, Lanes, Population, Scenario, StopRule};
 
@@ -43,5 +44,6 @@ fn main() {
     println!("{n} cases, {lost} lost balance, ≈ {steps:.0} steps before the quiet-start skip");
 }
 
-/// Gentle braking: every passenger of the default population keeps balance.
+/// Gentle braking: the longest runs (a third of the default population keeps
+/// balance for the whole 5 s; 1,322 of 2,000 lost it in session 12).
 const GENTLE: &str = "duration_s = 5.0\n[profile]\nkind = \"trapezoid\"\nonset_s = 0.5\njerk_mps3 = 3.7\npeak_mps2 = -0.4\nhold_s = 2.0\n";

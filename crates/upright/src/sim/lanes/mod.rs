@@ -157,8 +157,9 @@ impl Lanes {
     /// `lanes` bench, 1,024 cases an iteration, in cases/s at 4, 8 and 16 lanes;
     /// hard braking to foot-off and gentle braking over 5 s): AVX-512 16 (123k,
     /// 184k, 226k; 25k, 40k, 54k), AVX2 8 (174k, 178k, 176k; 38k, 40k, 37k),
-    /// portable 4 (116k, 99k, 74k; 23k, 22k, 14k; the scalar engine 105k, 20k). The
-    /// results are the same at every count, to the bit.
+    /// portable 4 (116k, 99k, 74k; 23k, 22k, 14k; the scalar engine 105k, 20k). With
+    /// AVX2's chunks paired (session 12) 8 is still its best: 16 took 8–19 % longer.
+    /// The results are the same at every count, to the bit.
     pub fn default_width(self) -> usize {
         match self.resolve() {
             Lanes::Avx512 => 16,
