@@ -313,6 +313,7 @@ impl<const N: usize> Lines for [Option<(usize, Run<'_, '_, '_>)>; N] {
 /// its run ends.
 #[inline(always)]
 fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
+    const { assert!(N <= 64, "a lane mask is one u64") };
     let scenarios = args.scenarios;
     let (stop, cancel) = (args.stop, args.cancel);
     let mut runs: [Option<(usize, Run)>; N] = std::array::from_fn(|_| None);
@@ -338,20 +339,24 @@ fn drive<const N: usize, V: Chunk>(mut args: Args) -> usize {
         *lane = None;
     };
     loop {
-        let mut live = 0;
-        // The lanes that hold a run this step (a mask word each).
-        let mut present = [0u64; N];
-        // Grid steps lane-wise; every other lane's next step from its run.
+        // Grid steps lane-wise; every other lane's next step from its run. The
+        // lanes that hold a run this step are a mask word each (`present`): the
+        // grid lanes, lane-wise, and the others as the loop below finds them; it
+        // visits only the lanes off the grid (most steps, none or a few).
         let grid = clock.next(&now.t, &mut t1);
+        let mut present = [0u64; N];
+        let mut off_grid = 0u64;
         for l in 0..N {
-            if grid[l] {
-                // (A lane's clock is on only while it holds a run.)
-                debug_assert!(runs[l].is_some());
-                present[l] = mask(true);
-                at_breakpoint[l] = false;
-                live += 1;
-                continue;
-            }
+            present[l] = mask(grid[l]);
+            at_breakpoint[l] &= !grid[l];
+            off_grid |= u64::from(!grid[l]) << l;
+        }
+        // (A lane's clock is on only while it holds a run.)
+        debug_assert!((0..N).all(|l| !grid[l] || runs[l].is_some()));
+        let mut live = N - off_grid.count_ones() as usize;
+        while off_grid != 0 {
+            let l = off_grid.trailing_zeros() as usize;
+            off_grid &= off_grid - 1;
             loop {
                 if runs[l].is_none() {
                     // The next case the lanes cover; the others run here, in the
