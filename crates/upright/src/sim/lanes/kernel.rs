@@ -681,8 +681,8 @@ pub fn step<V: Chunk, const N: usize>(
     end: &mut Now<N>,
     readings: &mut Readings<N>,
 ) {
-    // (Known at compile time; `drive_avx512` instantiates the chunks it does not
-    // take too, so this cannot be a `const` assertion.)
+    // (Known at compile time; `drive_avx512` and `drive_avx2` instantiate the
+    // chunks they do not take too, so this cannot be a `const` assertion.)
     assert!(
         N.is_multiple_of(V::LANES) && V::LANES <= 16,
         "whole chunks of lanes"

@@ -158,7 +158,7 @@ impl Lanes {
     /// hard braking to foot-off and gentle braking over 5 s): AVX-512 16 (123k,
     /// 184k, 226k; 25k, 40k, 54k), AVX2 8 (174k, 178k, 176k; 38k, 40k, 37k),
     /// portable 4 (116k, 99k, 74k; 23k, 22k, 14k; the scalar engine 105k, 20k). With
-    /// AVX2's chunks paired (session 12) 8 is still its best: 16 took 8–19 % longer.
+    /// AVX2's chunks paired (session 12), 8 still beat 16 (4 not measured again).
     /// The results are the same at every count, to the bit.
     pub fn default_width(self) -> usize {
         match self.resolve() {
@@ -288,9 +288,9 @@ unsafe fn drive_avx512<const N: usize>(args: Args) -> usize {
 
 /// [`drive`] compiled for AVX2, on chunks of four lanes (no FMA: the scalar engine
 /// has none, and Rust never contracts on its own anyway), taken two at a time
-/// ([`vector::Pair`]) where the lane count allows: 5–8 % faster at the default
-/// eight lanes (docs/performance.md, "Session 12"). AVX-512's chunks of eight
-/// gained nothing from pairing, so they stay single.
+/// ([`vector::Pair`]) where the lane count allows: faster at the default eight
+/// lanes (docs/performance.md, "Session 12"). AVX-512's chunks of eight gained
+/// nothing from pairing, so they stay single.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn drive_avx2<const N: usize>(args: Args) -> usize {

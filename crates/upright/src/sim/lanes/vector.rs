@@ -1,7 +1,7 @@
 //! Chunks of lanes the kernel computes on: [`Real`] numbers that are a vector
 //! register of lanes (`Z8`: eight in an AVX-512 register, `Y4`: four in an AVX2
-//! one; `Pair`: two of a kind side by side), or an array of them in plain Rust
-//! (`L`, the portable path). Every
+//! one), an array of lanes in plain Rust (`L`, the portable path), or two chunks
+//! of a kind side by side (`Pair`). Every
 //! operation is the `f64` one lane by lane (no fused multiply-add, the `f64`
 //! operators' comparisons), so the shared physics gives the scalar engine's bits
 //! on every chunk (a NaN counting as one NaN: Rust leaves the sign and payload of
@@ -203,8 +203,8 @@ impl<const N: usize> Chunk for L<N> {
 /// operation done on both, in the same order on each half, so each lane gets the
 /// same bits as in a single chunk. The halves' dependency chains (RK4's stages,
 /// the polynomials' Horner steps, θ̈'s division) are independent, and their
-/// instructions come interleaved; on AVX2 that ran the lane engine 5–8 % faster
-/// than one chunk at a time (docs/performance.md, "Session 12").
+/// instructions come interleaved; on AVX2 that ran the lane engine faster than
+/// one chunk at a time, on AVX-512 not (docs/performance.md, "Session 12").
 #[derive(Clone, Copy)]
 pub struct Pair<V>(V, V);
 
