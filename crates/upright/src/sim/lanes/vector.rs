@@ -267,6 +267,18 @@ mod pair_ops {
 
 impl<V: Chunk> Sealed for Pair<V> {}
 
+/// [`Real`]'s comparisons on a [`Pair`]: each half's.
+macro_rules! pair_comparisons {
+    ($($f:ident),*) => {
+        $(
+            #[inline(always)]
+            fn $f(self, o: Pair<V>) -> Self::Mask {
+                PairMask(self.0.$f(o.0), self.1.$f(o.1))
+            }
+        )*
+    };
+}
+
 impl<V: Chunk> Real for Pair<V> {
     type Mask = PairMask<V::Mask>;
     #[inline(always)]
@@ -277,30 +289,7 @@ impl<V: Chunk> Real for Pair<V> {
     fn abs(self) -> Pair<V> {
         Pair(self.0.abs(), self.1.abs())
     }
-    #[inline(always)]
-    fn less(self, o: Pair<V>) -> Self::Mask {
-        PairMask(self.0.less(o.0), self.1.less(o.1))
-    }
-    #[inline(always)]
-    fn greater(self, o: Pair<V>) -> Self::Mask {
-        PairMask(self.0.greater(o.0), self.1.greater(o.1))
-    }
-    #[inline(always)]
-    fn at_most(self, o: Pair<V>) -> Self::Mask {
-        PairMask(self.0.at_most(o.0), self.1.at_most(o.1))
-    }
-    #[inline(always)]
-    fn at_least(self, o: Pair<V>) -> Self::Mask {
-        PairMask(self.0.at_least(o.0), self.1.at_least(o.1))
-    }
-    #[inline(always)]
-    fn equal(self, o: Pair<V>) -> Self::Mask {
-        PairMask(self.0.equal(o.0), self.1.equal(o.1))
-    }
-    #[inline(always)]
-    fn differs(self, o: Pair<V>) -> Self::Mask {
-        PairMask(self.0.differs(o.0), self.1.differs(o.1))
-    }
+    pair_comparisons!(less, greater, at_most, at_least, equal, differs);
     #[inline(always)]
     fn select(m: Self::Mask, a: Pair<V>, b: Pair<V>) -> Pair<V> {
         Pair(V::select(m.0, a.0, b.0), V::select(m.1, a.1, b.1))
