@@ -1,12 +1,12 @@
 //! Chunks of lanes the kernel computes on: [`Real`] numbers that are a vector
 //! register of lanes (`Z8`: eight in an AVX-512 register, `Y4`: four in an AVX2
 //! one), an array of lanes in plain Rust (`L`, the portable path), or two chunks
-//! of a kind side by side (`Pair`). Every
-//! operation is the `f64` one lane by lane (no fused multiply-add, the `f64`
-//! operators' comparisons), so the shared physics gives the scalar engine's bits
-//! on every chunk (a NaN counting as one NaN: Rust leaves the sign and payload of
-//! a NaN result open, and every output prints it as `NaN`). The kernel keeps its
-//! lanes' quantities in arrays and computes a step chunk by chunk
+//! of a kind side by side (`Pair`). Every operation is the `f64` one lane by
+//! lane (no fused multiply-add, the `f64` operators' comparisons), so the shared
+//! physics gives the scalar engine's bits on every chunk (a NaN counting as one
+//! NaN: Rust leaves the sign and payload of a NaN result open, and every output
+//! prints it as `NaN`). The kernel keeps its lanes' quantities in arrays and
+//! computes a step chunk by chunk
 //! ([`Chunk::load`], [`Chunk::store`]): within a chunk every value stays in a
 //! register, where arrays of 16 lanes spilled to the stack between the model's
 //! evaluations.
@@ -212,7 +212,6 @@ pub struct Pair<V>(V, V);
 #[derive(Clone, Copy)]
 pub struct PairMask<M>(M, M);
 
-#[allow(clippy::assign_op_pattern)] // (one macro for every operator)
 mod pair_ops {
     use super::{Pair, PairMask};
     use crate::sim::real::Real;
