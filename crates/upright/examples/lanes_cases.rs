@@ -3,9 +3,8 @@
 //! target/release/examples/lanes_cases PATH WIDTH N PROFILE`, PATH one of `avx512`,
 //! `avx2`, `portable`, `off` (the scalar engine), PROFILE `brake-2.5` (the default,
 //! mostly foot-off cases) or `brake-1.0` (normal braking) or `gentle` (−0.4 m/s²: a
-//! third of the passengers keep balance for the whole 5 s, most of the others
-//! lose it at ≈ 0.9 s). Prints the number of model steps taken, for cycles per
-//! lane-step.
+//! third of the passengers keep balance for the whole 5 s, the others lose it).
+//! Prints the number of model steps taken, for cycles per lane-step.
 use upright::files::load_str;
 use upright::{simulate_many, LaneWorkspace, Lanes, Population, Scenario, StopRule};
 

@@ -6,10 +6,9 @@
 //! physics gives the scalar engine's bits on every chunk (a NaN counting as one
 //! NaN: Rust leaves the sign and payload of a NaN result open, and every output
 //! prints it as `NaN`). The kernel keeps its lanes' quantities in arrays and
-//! computes a step chunk by chunk
-//! ([`Chunk::load`], [`Chunk::store`]): within a chunk every value stays in a
-//! register, where arrays of 16 lanes spilled to the stack between the model's
-//! evaluations.
+//! computes a step chunk by chunk ([`Chunk::load`], [`Chunk::store`]): within a
+//! chunk every value stays in a register, where arrays of 16 lanes spilled to the
+//! stack between the model's evaluations.
 //!
 //! `Z8` and `Y4` are made only inside the lane engine's `#[target_feature]`
 //! functions for their instruction set, which run only where it was detected
@@ -638,6 +637,11 @@ mod tests {
         check::<Z8>(a, b);
     }
 
+    /// The lanes a mask picks: the two halves of the eight differ, and so do the
+    /// two halves of each four, so a chunk (or a `Pair`'s half) that read the
+    /// wrong part of the mask fails.
+    const PICK: [bool; 8] = [true, false, false, true, false, true, true, false];
+
     #[inline(always)]
     fn check<V: Chunk>(a: &[f64; 8], b: &[f64; 8]) {
         for c in (0..8).step_by(V::LANES) {
@@ -652,7 +656,7 @@ mod tests {
                 x.abs(),
                 V::select(x.greater(y), x, y),
                 V::select(m, x, y),
-                V::select(V::mask(&[!0, 0, !0, 0, !0, 0, !0, 0][c..]), x, y),
+                V::select(V::mask(&PICK.map(|k| if k { !0 } else { 0 })[c..]), x, y),
             ];
             for (k, g) in got.into_iter().enumerate() {
                 let mut out = [0.0; 8];
@@ -668,7 +672,7 @@ mod tests {
                         p.abs(),
                         if p > q { p } else { q },
                         if p <= q { p } else { q },
-                        if (c + l) % 2 == 0 { p } else { q },
+                        if PICK[c + l] { p } else { q },
                     ][k];
                     assert_eq!(out[l].to_bits(), want.to_bits(), "op {k}, lane {}", c + l);
                 }
