@@ -5,8 +5,11 @@
 //! gentle braking (−0.4 m/s²: a third keep balance for the whole 5 s, the others
 //! lose it later).
 //!
+//! Also the batch engine alone on two threads (`two_threads`) and the lane kernel
+//! alone (`kernel_alone`).
+//!
 //! Run: `cargo bench -p upright --features bench --bench lanes`. Figures:
-//! docs/performance.md, "Lane engine".
+//! docs/performance.md, "Lane engine" and "The lane engine today".
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
@@ -111,5 +114,22 @@ fn two_threads(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, lanes, two_threads);
+/// The lane kernel alone (`upright::sim::kernel_steps`: one step of 16 lanes, the
+/// delay line's two readings and RK4, called again on the same state, without the
+/// engine's scheduling and bookkeeping around it), per instruction-set path, in
+/// lane-steps per second: set against a whole lane-step (`lanes_cases`, "The lane
+/// engine today" in docs/performance.md), it shows what the bookkeeping costs.
+fn kernel_alone(c: &mut Criterion) {
+    const STEPS: u64 = 1000;
+    let mut g = c.benchmark_group("lanes_kernel/step_16_lanes");
+    g.throughput(Throughput::Elements(STEPS * 16));
+    for path in Lanes::paths().into_iter().filter(|&p| p != Lanes::Off) {
+        g.bench_function(path.name(), |b| {
+            b.iter(|| upright::sim::kernel_steps(path, black_box(STEPS)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, lanes, two_threads, kernel_alone);
 criterion_main!(benches);

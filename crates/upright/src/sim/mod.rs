@@ -28,6 +28,9 @@ pub use equations::merge_tolerance_s;
 pub use error::{InvalidParameter, SimulationError};
 pub use events::CROSSING_TOLERANCE_S;
 pub use history::FORGET_BATCH;
+#[cfg(feature = "bench")]
+#[doc(hidden)]
+pub use lanes::kernel_steps;
 pub use lanes::{simulate_many, LaneWorkspace, Lanes, ManyResult, LANES, LANES_ENV, LANE_WIDTHS};
 pub use outcome::{
     CriterionResult, Crossing, EndReason, Extremum, Outcome, Peaks, Range, SimulationResult,

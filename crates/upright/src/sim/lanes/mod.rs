@@ -28,6 +28,8 @@
 mod book;
 mod clock;
 mod kernel;
+#[cfg(feature = "bench")]
+mod kernel_bench;
 mod mask;
 #[cfg(test)]
 mod shared_tests;
@@ -47,6 +49,9 @@ use kernel::{covers, Consts, Lines, Now, Readings};
 use mask::mask;
 use std::sync::atomic::AtomicBool;
 use vector::Chunk;
+
+#[cfg(feature = "bench")]
+pub use kernel_bench::kernel_steps;
 
 /// Which instruction set the lane engine runs on, or none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
