@@ -5,8 +5,8 @@
 //! gentle braking (−0.4 m/s²: a third keep balance for the whole 5 s, the others
 //! lose it later).
 //!
-//! Also the batch engine alone on two threads (`two_threads`) and the lane kernel
-//! alone (`kernel_alone`).
+//! Also the batch engine alone on two threads (`lanes_two_threads`) and the lane
+//! kernel alone (`lanes_kernel`).
 //!
 //! Run: `cargo bench -p upright --features bench --bench lanes`. Figures:
 //! docs/performance.md, "Lane engine" and "The lane engine today".
@@ -120,7 +120,8 @@ fn two_threads(c: &mut Criterion) {
 /// lane-steps per second: set against a whole lane-step (`lanes_cases`, "The lane
 /// engine today" in docs/performance.md), it shows what the bookkeeping costs.
 fn kernel_alone(c: &mut Criterion) {
-    const STEPS: u64 = 1000;
+    // (Many steps a call: the set-up of ≈ 20 µs is then ≈ 0.5 % of it.)
+    const STEPS: u64 = 20_000;
     let mut g = c.benchmark_group("lanes_kernel/step_16_lanes");
     g.throughput(Throughput::Elements(STEPS * 16));
     for path in Lanes::paths().into_iter().filter(|&p| p != Lanes::Off) {
