@@ -35,10 +35,9 @@ impl Lines for Histories {
 /// `steps` calls of `kernel::step` on 16 lanes on `lanes`' path (resolved:
 /// [`Lanes::Off`] runs the portable kernel), after a set-up of about 20 µs (the
 /// scenario, the delay lines, the first call's search). Every call's results are
-/// handed to `black_box`, so none of its work can be dropped; returns a sum of two
-/// of them.
+/// handed to `black_box`, so none of its work can be dropped.
 #[doc(hidden)]
-pub fn kernel_steps(lanes: Lanes, steps: u64) -> f64 {
+pub fn kernel_steps(lanes: Lanes, steps: u64) {
     match lanes.resolve() {
         // SAFETY: `resolve` gives `Avx512` only where AVX-512F was detected.
         #[cfg(target_arch = "x86_64")]
@@ -53,20 +52,20 @@ pub fn kernel_steps(lanes: Lanes, steps: u64) -> f64 {
 /// [`run`] compiled for AVX-512F, on `Z8` chunks (as `drive_avx512` runs 16 lanes).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn avx512(steps: u64) -> f64 {
+unsafe fn avx512(steps: u64) {
     run::<Z8>(steps)
 }
 
 /// [`run`] compiled for AVX2, on `Pair<Y4>` chunks (as `drive_avx2` runs 16 lanes).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn avx2(steps: u64) -> f64 {
+unsafe fn avx2(steps: u64) {
     run::<Pair<Y4>>(steps)
 }
 
 /// The benchmark on chunks `V`: the lanes set up, then `steps` kernel steps.
 #[inline(always)]
-fn run<V: Chunk>(steps: u64) -> f64 {
+fn run<V: Chunk>(steps: u64) {
     let scenario = Scenario::builtin_default();
     let model = Model::new(&scenario);
     debug_assert!(kernel::covers(&model), "the lanes cover the default model");
@@ -105,7 +104,6 @@ fn run<V: Chunk>(steps: u64) -> f64 {
     let mut window = Window::<N>::default();
     let mut readings = Readings::<N>::default();
     let mut end = Now::<N>::default();
-    let mut sum = 0.0;
     for _ in 0..steps {
         kernel::step::<V, N>(
             &k,
@@ -120,7 +118,5 @@ fn run<V: Chunk>(steps: u64) -> f64 {
         // (Every lane's results are used: with only two of them read, the
         // compiler kept only those lanes' arithmetic.)
         std::hint::black_box((&mut end, &mut readings));
-        sum += end.theta[0] + end.theta[N - 1];
     }
-    sum
 }

@@ -656,7 +656,7 @@ mod tests {
                 x.abs(),
                 V::select(x.greater(y), x, y),
                 V::select(m, x, y),
-                V::select(V::mask(&PICK.map(|k| if k { !0 } else { 0 })[c..]), x, y),
+                V::select(V::mask(&PICK.map(crate::sim::lanes::mask::mask)[c..]), x, y),
             ];
             for (k, g) in got.into_iter().enumerate() {
                 let mut out = [0.0; 8];
