@@ -3,7 +3,7 @@
 //! One locator, [`crossing`], serves every event of a run: each balance criterion's
 //! forward and backward signals ([`Watch`]), the body reaching 90° and the feet
 //! unloading ([`fall`]). A crossing inside a step is located on the step's cubic
-//! Hermite dense output (Illinois regula falsi) to a bracket of
+//! Hermite dense output (Chandrupatla's method, [`locate_crossing`]) to a bracket of
 //! [`CROSSING_TOLERANCE_S`], not rounded to the step; a signal already at or past
 //! zero at an instant (the start, or just after a jump at a breakpoint) fires there.
 
@@ -33,46 +33,73 @@ pub fn crossing(t0: f64, g0: f64, t1: f64, g1: f64, g: impl FnMut(f64) -> f64) -
 }
 
 /// Finds `t` in `(a, b]` where `g` crosses zero, given `g(a) < 0 ≤ g(b)`, to a
-/// bracket narrower than `tol_s`: the Illinois variant of regula falsi, with a
-/// bisection every fourth iteration as a guard. Returns the bracket's upper end,
-/// the earliest time known to be at or past the crossing.
+/// bracket narrower than `tol_s`: Chandrupatla's method (1997; inverse quadratic
+/// interpolation where the last three points allow it, else bisection), its first
+/// trial by regula falsi, every trial at least `tol_s / 2` inside the bracket
+/// (so that once the estimate has found the crossing, the next trial lands across
+/// it and closes the bracket). Returns the bracket's upper end, the earliest time
+/// known to be at or past the crossing.
 pub fn locate_crossing(
     mut g: impl FnMut(f64) -> f64,
-    mut a: f64,
-    mut ga: f64,
-    mut b: f64,
-    mut gb: f64,
+    a: f64,
+    ga: f64,
+    b: f64,
+    gb: f64,
     tol_s: f64,
 ) -> f64 {
-    let mut last_side = 0i8;
-    for iter in 0..200 {
-        if b - a <= tol_s {
+    // The bracket: g(lo) < 0 ≤ g(hi).
+    let (mut lo, mut hi) = (a, b);
+    // Chandrupatla's points: the newest trial, the bracket's other end, and the
+    // point the newest one replaced; the next trial is `x1 + t·(x2 − x1)`.
+    let (mut x1, mut f1) = (b, gb);
+    let (mut x2, mut f2) = (a, ga);
+    let (mut x3, mut f3): (f64, f64);
+    let mut t = gb / (gb - ga);
+    for _ in 0..200 {
+        let width = hi - lo;
+        // (A NaN width, from NaN ends, stops too.)
+        if width.is_nan() || width <= tol_s {
             break;
         }
-        let falsi = (a * gb - b * ga) / (gb - ga);
-        let c = if iter % 4 == 3 || !(falsi > a && falsi < b) {
-            0.5 * (a + b)
+        let margin = 0.5 * tol_s / width;
+        let t_in = if t.is_finite() {
+            t.clamp(margin, 1.0 - margin)
         } else {
-            falsi
+            0.5
         };
-        let gc = g(c);
-        if gc >= 0.0 {
-            b = c;
-            gb = gc;
-            if last_side == -1 {
-                ga *= 0.5;
+        let mut xt = x1 + t_in * (x2 - x1);
+        if !(xt > lo && xt < hi) {
+            xt = 0.5 * (lo + hi);
+            if !(xt > lo && xt < hi) {
+                // Two neighbouring floats.
+                break;
             }
-            last_side = -1;
-        } else {
-            a = c;
-            ga = gc;
-            if last_side == 1 {
-                gb *= 0.5;
-            }
-            last_side = 1;
         }
+        let ft = g(xt);
+        if (ft >= 0.0) == (f1 >= 0.0) {
+            (x3, f3) = (x1, f1);
+        } else {
+            (x3, f3) = (x2, f2);
+            (x2, f2) = (x1, f1);
+        }
+        (x1, f1) = (xt, ft);
+        if ft >= 0.0 {
+            hi = xt;
+        } else {
+            lo = xt;
+        }
+        // Inverse quadratic interpolation through the three points where it is
+        // monotone between them (Chandrupatla's test), else bisection.
+        let xi = (x1 - x2) / (x3 - x2);
+        let phi = (f1 - f2) / (f3 - f2);
+        t = if phi * phi < xi && (1.0 - phi) * (1.0 - phi) < 1.0 - xi {
+            f1 / (f2 - f1) * f3 / (f2 - f3)
+                + (x3 - x1) / (x2 - x1) * f1 / (f3 - f1) * f2 / (f3 - f2)
+        } else {
+            0.5
+        };
     }
-    b
+    hi
 }
 
 /// The earlier of a criterion's two crossings in `[t0, t1]` (the first on a tie),
@@ -340,4 +367,102 @@ pub fn fall(
         return t.map(|t| (EndReason::Unloaded, t));
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `locate_crossing` on `g` over `[a, b]`: the time and the number of
+    /// evaluations.
+    fn locate(g: impl Fn(f64) -> f64, a: f64, b: f64) -> (f64, usize) {
+        let mut n = 0;
+        let t = locate_crossing(
+            |t| {
+                n += 1;
+                g(t)
+            },
+            a,
+            g(a),
+            b,
+            g(b),
+            CROSSING_TOLERANCE_S,
+        );
+        (t, n)
+    }
+
+    /// The locator's contract on signals whose crossing is known in closed form:
+    /// it returns a time at or past the crossing (the signal is ≥ 0 there) and
+    /// within the tolerance of it, however the signal bends, and finds smooth
+    /// crossings in a step of 5 ms in a few evaluations (a regression guard on
+    /// the method, not a timing: the count does not depend on the machine).
+    #[test]
+    fn crossings_are_bracketed_to_the_tolerance() {
+        let h = 0.005;
+        type Case = (&'static str, Box<dyn Fn(f64) -> f64>, f64, f64, f64);
+        let cases: Vec<Case> = vec![
+            ("line", Box::new(|t| t - 0.7021), 0.7, 0.7 + h, 0.7021),
+            (
+                "square",
+                Box::new(|t| t * t - 2.0),
+                1.413,
+                1.413 + h,
+                2f64.sqrt(),
+            ),
+            (
+                "cube",
+                Box::new(|t| (t - 1.0).powi(3) + 1e-3 * (t - 1.0)),
+                0.999,
+                0.999 + h,
+                1.0,
+            ),
+            (
+                "sine",
+                Box::new(|t: f64| (40.0 * t).sin() - 0.5),
+                0.0125,
+                0.0125 + h,
+                (0.5f64).asin() / 40.0,
+            ),
+            (
+                "steep end",
+                Box::new(|t: f64| (t - 0.9).exp() - 1.0 + 1e4 * (t - 0.9).powi(3)),
+                0.897,
+                0.897 + h,
+                0.9,
+            ),
+            (
+                "root on the end",
+                Box::new(|t| t - 0.505),
+                0.5,
+                0.505,
+                0.505,
+            ),
+        ];
+        for (name, g, a, b, root) in cases {
+            let (t, n) = locate(&*g, a, b);
+            assert!(g(t) >= 0.0, "{name}: g({t}) = {} < 0", g(t));
+            assert!(
+                t >= root - 1e-15 && t - root <= CROSSING_TOLERANCE_S,
+                "{name}: {t} against {root}"
+            );
+            assert!(n <= 6, "{name}: {n} evaluations");
+        }
+    }
+
+    /// A signal that jumps (no interpolation helps) is still bracketed, by
+    /// bisection, in about log2(5 ms / 1e-12 s) ≈ 32 evaluations; and with times
+    /// so large that neighbouring floats are further apart than the tolerance,
+    /// the locator stops at two neighbours instead of looping.
+    #[test]
+    fn jumps_and_coarse_times_are_bracketed() {
+        let root = 0.701_234_567;
+        let step = |t: f64| if t < root { -1.0 } else { 1.0 };
+        let (t, n) = locate(step, 0.7, 0.705);
+        assert!(t >= root && t - root <= CROSSING_TOLERANCE_S, "{t}");
+        assert!(n <= 40, "{n} evaluations");
+        let (a, root) = (1e6, 1e6 + 0.002);
+        let (t, n) = locate(|t| t - root, a, a + 0.005);
+        assert!(t >= root && t - root <= 2.0 * f64::EPSILON * root, "{t}");
+        assert!(n <= 200, "{n} evaluations");
+    }
 }
