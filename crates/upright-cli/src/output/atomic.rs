@@ -188,11 +188,59 @@ pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<()> {
 /// before the writeback started early; docs/performance.md, "Session 10").
 pub const WRITEBACK_BYTES: u64 = 8 << 20;
 
+/// Bytes written between two requests to the [`Syncer`] thread to make what is
+/// written so far durable (`fdatasync`), so that the final `fsync`, which the
+/// rename waits for, has little left to do (our choice: 64 MiB, about 180,000
+/// population rows, five requests for a 1M population. On the Zen 5 guest of
+/// session 15 the writeback that `sync_file_range` starts no longer made the final
+/// `fsync` short: it still took 0.15–0.26 s of a 1M population's ≈ 2.8 s, both
+/// cores idle; with these requests 0.01–0.03 s. docs/performance.md, "Session 15").
+pub const DURABLE_BYTES: u64 = 64 << 20;
+
+/// A thread that makes a temporary file's bytes durable while the run goes on
+/// (`fdatasync` on a clone of its descriptor; the thread only waits for the disk,
+/// it takes no CPU from the cases). Requests are coalesced: one waits at most.
+/// A hint, like the writeback: an error here shows again in the final `fsync`.
+struct Syncer {
+    requests: std::sync::mpsc::SyncSender<()>,
+    thread: std::thread::JoinHandle<()>,
+}
+
+impl Syncer {
+    /// The thread for `file`, or `None` if it cannot be had (then the final
+    /// `fsync` does all of the work, as without it).
+    fn start(file: &fs::File) -> Option<Syncer> {
+        let clone = file.try_clone().ok()?;
+        let (requests, inbox) = std::sync::mpsc::sync_channel::<()>(1);
+        let thread = std::thread::Builder::new()
+            .name("upright-sync".into())
+            .spawn(move || {
+                while inbox.recv().is_ok() {
+                    let _ = clone.sync_data();
+                }
+            })
+            .ok()?;
+        Some(Syncer { requests, thread })
+    }
+
+    /// Asks for a sync, unless one is already waiting.
+    fn request(&self) {
+        let _ = self.requests.try_send(());
+    }
+
+    /// Lets the thread finish its sync, if one runs, and end.
+    fn finish(self) {
+        drop(self.requests);
+        let _ = self.thread.join();
+    }
+}
+
 /// The file an output is written to: a temporary file whose writeback to the disk
 /// starts every [`WRITEBACK_BYTES`] (Linux `sync_file_range`, which starts it
 /// without waiting for it to finish, though it may wait for room in the device's
-/// queue; the final `fsync` waits for the rest), so a large output is mostly on
-/// the disk when the run ends; or a special target, written as it is.
+/// queue) and whose bytes are made durable every [`DURABLE_BYTES`] by a
+/// [`Syncer`] thread, so a large output is on the disk when the run ends and the
+/// final `fsync` waits only for the rest; or a special target, written as it is.
 pub struct OutputFile {
     file: fs::File,
     /// Whether writeback is started (a temporary file; not a device or a FIFO).
@@ -200,6 +248,12 @@ pub struct OutputFile {
     written: u64,
     /// Bytes whose writeback has been started.
     started: u64,
+    /// Bytes between two durability requests ([`DURABLE_BYTES`]), and the bytes
+    /// written at the last request.
+    durable_every: u64,
+    requested: u64,
+    /// Started at the first request.
+    syncer: Option<Syncer>,
 }
 
 impl OutputFile {
@@ -209,7 +263,30 @@ impl OutputFile {
             writeback,
             written: 0,
             started: 0,
+            durable_every: DURABLE_BYTES,
+            requested: 0,
+            syncer: None,
         }
+    }
+
+    /// Asks the [`Syncer`] (started the first time) to make the bytes written so
+    /// far durable.
+    fn request_durability(&mut self) {
+        if self.syncer.is_none() {
+            self.syncer = Syncer::start(&self.file);
+        }
+        if let Some(s) = &self.syncer {
+            s.request();
+        }
+        self.requested = self.written;
+    }
+
+    /// Every byte durable (`fsync`), after the [`Syncer`] has ended.
+    fn sync_all(&mut self) -> std::io::Result<()> {
+        if let Some(s) = self.syncer.take() {
+            s.finish();
+        }
+        self.file.sync_all()
     }
 
     /// Starts the writeback of the bytes written since the last start. A hint:
@@ -240,12 +317,25 @@ impl Write for OutputFile {
         self.written += n as u64;
         if self.writeback && self.written - self.started >= WRITEBACK_BYTES {
             self.start_writeback();
+            if self.written - self.requested >= self.durable_every {
+                self.request_durability();
+            }
         }
         Ok(n)
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
         self.file.flush()
+    }
+}
+
+/// No sync thread outlives its file (on an error the file is dropped unsynced,
+/// and its thread ends after the sync it may be in).
+impl Drop for OutputFile {
+    fn drop(&mut self) {
+        if let Some(s) = self.syncer.take() {
+            s.finish();
+        }
     }
 }
 
@@ -267,8 +357,7 @@ pub fn write_atomic_with(
     let (f, tmp) = create_temp(&real)?;
     let mut f = OutputFile::new(f, true);
     let result = fill(&mut f).and_then(|()| {
-        f.file
-            .sync_all()
+        f.sync_all()
             .with_context(|| format!("cannot write {}", real.display()))
     });
     drop(f);
@@ -543,6 +632,37 @@ mod tests {
                 2 * WRITEBACK_BYTES.div_ceil(1_000_003) * 1_000_003
             );
         }
+        drop(f);
+        assert!(fs::read(&path).unwrap() == want, "the bytes differ");
+    }
+
+    /// Making the bytes durable on a thread while they are written (a clone of
+    /// the descriptor, which shares the file's offset) changes nothing in the file:
+    /// bytes written in uneven pieces across several requests read back the same,
+    /// and the thread was started and has ended when the file is synced.
+    #[test]
+    fn durability_requests_keep_every_byte() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.csv");
+        let mut f = OutputFile::new(fs::File::create(&path).unwrap(), true);
+        f.durable_every = WRITEBACK_BYTES;
+        let want: Vec<u8> = (0..7 * WRITEBACK_BYTES / 2)
+            .map(|i| (i % 253) as u8)
+            .collect();
+        for piece in want.chunks(999_983) {
+            f.write_all(piece).unwrap();
+        }
+        assert!(f.syncer.is_some(), "no sync was requested");
+        assert!(
+            f.requested >= 3 * WRITEBACK_BYTES,
+            "{} requested",
+            f.requested
+        );
+        f.sync_all().unwrap();
+        assert!(
+            f.syncer.is_none(),
+            "the sync thread outlived the final sync"
+        );
         drop(f);
         assert!(fs::read(&path).unwrap() == want, "the bytes differ");
     }
