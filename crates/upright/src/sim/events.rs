@@ -32,13 +32,23 @@ pub fn crossing(t0: f64, g0: f64, t1: f64, g1: f64, g: impl FnMut(f64) -> f64) -
     }
 }
 
+/// Trials in a row that may leave the bracket wider than half its width before
+/// them, after which [`locate_crossing`] bisects (our choice: interpolation narrows
+/// the bracket only once its estimate has the crossing, so a guard after three, as
+/// Brent's, cost a smooth steep cubic two more trials; the default population's
+/// 20,000 foot-offs take the same 4.0 trials with it or without).
+const STALLED_TRIALS: usize = 4;
+
 /// Finds `t` in `(a, b]` where `g` crosses zero, given `g(a) < 0 ≤ g(b)`, to a
-/// bracket narrower than `tol_s`: Chandrupatla's method (1997; inverse quadratic
-/// interpolation where the last three points allow it, else bisection), its first
-/// trial by regula falsi, every trial at least `tol_s / 2` inside the bracket
-/// (so that once the estimate has found the crossing, the next trial lands across
-/// it and closes the bracket). Returns the bracket's upper end, the earliest time
-/// known to be at or past the crossing.
+/// bracket no wider than `tol_s` (or two neighbouring floats, where those are
+/// further apart): Chandrupatla's method (1997; inverse quadratic interpolation
+/// where the last three points allow it, else bisection), its first trial by
+/// regula falsi, every trial at least `tol_s / 2` inside the bracket (so that once
+/// the estimate has found the crossing, the next trial lands across it and closes
+/// the bracket), and a bisection whenever [`STALLED_TRIALS`] trials in a row have
+/// not halved the bracket (so it halves at least every fifth trial: at most ≈ 5 ×
+/// 33 trials for a 5 ms step, within the loop's 200). Returns the bracket's upper
+/// end, the earliest time known to be at or past the crossing.
 pub fn locate_crossing(
     mut g: impl FnMut(f64) -> f64,
     a: f64,
@@ -55,11 +65,16 @@ pub fn locate_crossing(
     let (mut x2, mut f2) = (a, ga);
     let (mut x3, mut f3): (f64, f64);
     let mut t = gb / (gb - ga);
+    // The bracket's width when it last halved, and the trials since.
+    let (mut halved_at, mut since) = (b - a, 0);
     for _ in 0..200 {
         let width = hi - lo;
         // (A NaN width, from NaN ends, stops too.)
         if width.is_nan() || width <= tol_s {
             break;
+        }
+        if since == STALLED_TRIALS {
+            t = 0.5;
         }
         let margin = 0.5 * tol_s / width;
         let t_in = if t.is_finite() {
@@ -87,6 +102,10 @@ pub fn locate_crossing(
             hi = xt;
         } else {
             lo = xt;
+        }
+        since += 1;
+        if hi - lo <= 0.5 * halved_at || since > STALLED_TRIALS {
+            (halved_at, since) = (hi - lo, 0);
         }
         // Inverse quadratic interpolation through the three points where it is
         // monotone between them (Chandrupatla's test), else bisection.
@@ -450,7 +469,9 @@ mod tests {
     }
 
     /// A signal that jumps (no interpolation helps) is still bracketed, by
-    /// bisection, in about log2(5 ms / 1e-12 s) ≈ 32 evaluations; and with times
+    /// bisection, in about log2(5 ms / 1e-12 s) ≈ 33 evaluations, and so are
+    /// signals that defeat interpolation, in at most 50 (the hardest here, a
+    /// kink, takes 43); and with times
     /// so large that neighbouring floats are further apart than the tolerance,
     /// the locator stops at two neighbours instead of looping.
     #[test]
@@ -460,6 +481,43 @@ mod tests {
         let (t, n) = locate(step, 0.7, 0.705);
         assert!(t >= root && t - root <= CROSSING_TOLERANCE_S, "{t}");
         assert!(n <= 40, "{n} evaluations");
+        // Signals that defeat interpolation: kinks (steep on one side, flat on
+        // the other), a high odd power, a cube root, a flat zero past the
+        // crossing, a side all but zero. Chandrupatla's test turns these into
+        // bisections; the bisection after stalled trials bounds any signal at
+        // (STALLED_TRIALS + 1) × 34 trials for a 5 ms step.
+        let x = move |t: f64| t - root;
+        type Signal = Box<dyn Fn(f64) -> f64>;
+        let hard: [(&str, Signal); 8] = [
+            (
+                "kink 1e-3",
+                Box::new(move |t| if x(t) < 0.0 { 1e-3 * x(t) } else { x(t) }),
+            ),
+            (
+                "kink 1e-6",
+                Box::new(move |t| if x(t) < 0.0 { 1e-6 * x(t) } else { x(t) }),
+            ),
+            (
+                "kink 1e-9",
+                Box::new(move |t| if x(t) < 0.0 { 1e-9 * x(t) } else { x(t) }),
+            ),
+            ("x^9", Box::new(move |t| x(t).powi(9))),
+            ("cbrt", Box::new(move |t| x(t).cbrt())),
+            ("x^9 + x", Box::new(move |t| 1e18 * x(t).powi(9) + x(t))),
+            (
+                "flat zero",
+                Box::new(move |t| if x(t) >= 0.0 { 0.0 } else { x(t).powi(3) }),
+            ),
+            (
+                "near zero",
+                Box::new(move |t| if x(t) >= 0.0 { 1.0 } else { 1e-200 * x(t) }),
+            ),
+        ];
+        for (name, g) in hard {
+            let (t, n) = locate(&*g, 0.7, 0.705);
+            assert!(t >= root && t - root <= CROSSING_TOLERANCE_S, "{name}: {t}");
+            assert!(n <= 50, "{name}: {n} evaluations");
+        }
         let (a, root) = (1e6, 1e6 + 0.002);
         let (t, n) = locate(|t| t - root, a, a + 0.005);
         assert!(t >= root && t - root <= 2.0 * f64::EPSILON * root, "{t}");
