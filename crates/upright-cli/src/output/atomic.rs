@@ -193,17 +193,21 @@ pub const WRITEBACK_BYTES: u64 = 8 << 20;
 /// rename waits for, has little left to do (our choice: 64 MiB, about 180,000
 /// population rows, five requests for a 1M population. On the Zen 5 guest of
 /// session 15 the writeback that `sync_file_range` starts no longer made the final
-/// `fsync` short: it still took 0.15–0.26 s of a 1M population's ≈ 2.8 s, both
-/// cores idle; with these requests 0.01–0.03 s. docs/performance.md, "Session 15").
+/// `fsync` short: it still took 0.157–0.18 s of a 1M population's ≈ 2.8 s, both
+/// cores idle; with these requests 0.013–0.016 s. docs/performance.md, "Session 15").
 pub const DURABLE_BYTES: u64 = 64 << 20;
 
 /// A thread that makes a temporary file's bytes durable while the run goes on
 /// (`fdatasync` on a clone of its descriptor; the thread only waits for the disk,
 /// it takes no CPU from the cases). Requests are coalesced: one waits at most.
-/// A hint, like the writeback: an error here shows again in the final `fsync`.
+/// The clone shares the file's open file description, and Linux reports a
+/// writeback error once per description: so the thread keeps the first error it
+/// gets, and the final sync reports it ([`OutputFile::sync_all`]), or the error
+/// would be lost and a damaged file renamed into place.
 struct Syncer {
     requests: std::sync::mpsc::SyncSender<()>,
-    thread: std::thread::JoinHandle<()>,
+    /// The syncs done and the first error.
+    thread: std::thread::JoinHandle<(u64, std::io::Result<()>)>,
 }
 
 impl Syncer {
@@ -215,9 +219,15 @@ impl Syncer {
         let thread = std::thread::Builder::new()
             .name("upright-sync".into())
             .spawn(move || {
+                let (mut syncs, mut first_error) = (0, Ok(()));
                 while inbox.recv().is_ok() {
-                    let _ = clone.sync_data();
+                    let r = clone.sync_data();
+                    syncs += 1;
+                    if first_error.is_ok() {
+                        first_error = r;
+                    }
                 }
+                (syncs, first_error)
             })
             .ok()?;
         Some(Syncer { requests, thread })
@@ -228,10 +238,14 @@ impl Syncer {
         let _ = self.requests.try_send(());
     }
 
-    /// Lets the thread finish its sync, if one runs, and end.
-    fn finish(self) {
+    /// Ends the thread, after the sync it may be in and the one that may wait,
+    /// and returns the syncs it did and its first error.
+    fn finish(self) -> (u64, std::io::Result<()>) {
         drop(self.requests);
-        let _ = self.thread.join();
+        self.thread.join().unwrap_or_else(|_| {
+            let e = std::io::Error::other("the output's sync thread panicked");
+            (0, Err(e))
+        })
     }
 }
 
@@ -254,6 +268,8 @@ pub struct OutputFile {
     requested: u64,
     /// Started at the first request.
     syncer: Option<Syncer>,
+    /// The syncs the [`Syncer`] did (for the test).
+    synced: u64,
 }
 
 impl OutputFile {
@@ -266,6 +282,7 @@ impl OutputFile {
             durable_every: DURABLE_BYTES,
             requested: 0,
             syncer: None,
+            synced: 0,
         }
     }
 
@@ -281,10 +298,13 @@ impl OutputFile {
         self.requested = self.written;
     }
 
-    /// Every byte durable (`fsync`), after the [`Syncer`] has ended.
+    /// Every byte durable (`fsync`), after the [`Syncer`] has ended; its first
+    /// error, if it had one, instead.
     fn sync_all(&mut self) -> std::io::Result<()> {
         if let Some(s) = self.syncer.take() {
-            s.finish();
+            let (syncs, first_error) = s.finish();
+            self.synced += syncs;
+            first_error?;
         }
         self.file.sync_all()
     }
@@ -330,11 +350,12 @@ impl Write for OutputFile {
 }
 
 /// No sync thread outlives its file (on an error the file is dropped unsynced,
-/// and its thread ends after the sync it may be in).
+/// and its thread ends after the syncs it may be in or have waiting; their result
+/// does not matter: the file is removed).
 impl Drop for OutputFile {
     fn drop(&mut self) {
         if let Some(s) = self.syncer.take() {
-            s.finish();
+            let _ = s.finish();
         }
     }
 }
@@ -636,10 +657,10 @@ mod tests {
         assert!(fs::read(&path).unwrap() == want, "the bytes differ");
     }
 
-    /// Making the bytes durable on a thread while they are written (a clone of
-    /// the descriptor, which shares the file's offset) changes nothing in the file:
-    /// bytes written in uneven pieces across several requests read back the same,
-    /// and the thread was started and has ended when the file is synced.
+    /// Making the bytes durable on a thread while they are written (on a clone of
+    /// the descriptor) changes nothing in the file: bytes written in uneven pieces
+    /// across several requests read back the same; and the thread did sync, and
+    /// reported its syncs when the file was synced.
     #[test]
     fn durability_requests_keep_every_byte() {
         let dir = tempfile::tempdir().unwrap();
@@ -659,10 +680,7 @@ mod tests {
             f.requested
         );
         f.sync_all().unwrap();
-        assert!(
-            f.syncer.is_none(),
-            "the sync thread outlived the final sync"
-        );
+        assert!(f.synced >= 1, "the sync thread did no sync");
         drop(f);
         assert!(fs::read(&path).unwrap() == want, "the bytes differ");
     }
