@@ -198,8 +198,8 @@ pub const WRITEBACK_BYTES: u64 = 8 << 20;
 pub const DURABLE_BYTES: u64 = 64 << 20;
 
 /// A thread that makes a temporary file's bytes durable while the run goes on
-/// (`fdatasync` on a clone of its descriptor; the thread only waits for the disk,
-/// it takes no CPU from the cases). Requests are coalesced: one waits at most.
+/// (`fdatasync` on a clone of its descriptor; the thread mostly waits for the
+/// disk). Requests are coalesced: one waits at most.
 /// The clone shares the file's open file description, and Linux reports a
 /// writeback error once per description: so the thread keeps the first error it
 /// gets, and the final sync reports it ([`OutputFile::sync_all`]), or the error

@@ -35,8 +35,11 @@ pub fn crossing(t0: f64, g0: f64, t1: f64, g1: f64, g: impl FnMut(f64) -> f64) -
 /// Trials in a row that may leave the bracket wider than half its width before
 /// them, after which [`locate_crossing`] bisects (our choice: interpolation narrows
 /// the bracket only once its estimate has the crossing, so a guard after three, as
-/// Brent's, cost a smooth steep cubic two more trials; the default population's
-/// 20,000 foot-offs take the same 4.0 trials with it or without).
+/// session 11's model of Anderson–Björck had, cost a smooth steep cubic two more
+/// trials, and this one costs it one; the default population's 20,000 foot-offs
+/// take 79,961 trials without a guard, 79,963 with this one, 79,971 with three. No
+/// signal tried triggers it, the tests' hard ones included: Chandrupatla's own test
+/// turns them into bisections first. It makes the bound a guarantee).
 const STALLED_TRIALS: usize = 4;
 
 /// Finds `t` in `(a, b]` where `g` crosses zero, given `g(a) < 0 ≤ g(b)`, to a
@@ -484,8 +487,8 @@ mod tests {
         // Signals that defeat interpolation: kinks (steep on one side, flat on
         // the other), a high odd power, a cube root, a flat zero past the
         // crossing, a side all but zero. Chandrupatla's test turns these into
-        // bisections; the bisection after stalled trials bounds any signal at
-        // (STALLED_TRIALS + 1) × 34 trials for a 5 ms step.
+        // bisections (the bisection after stalled trials, which bounds any
+        // signal at ≈ 5 × 33 trials for a 5 ms step, is not needed by them).
         let x = move |t: f64| t - root;
         type Signal = Box<dyn Fn(f64) -> f64>;
         let hard: [(&str, Signal); 8] = [
