@@ -188,7 +188,7 @@ pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<()> {
 /// before the writeback started early; docs/performance.md, "Session 10").
 pub const WRITEBACK_BYTES: u64 = 8 << 20;
 
-/// Bytes written between two requests to the [`Syncer`] thread to make what is
+/// Bytes written between two requests to the `Syncer` thread to make what is
 /// written so far durable (`fdatasync`), so that the final `fsync`, which the
 /// rename waits for, has little left to do (our choice: 64 MiB, about 180,000
 /// population rows, five requests for a 1M population. On the Zen 5 guest of
@@ -253,7 +253,7 @@ impl Syncer {
 /// starts every [`WRITEBACK_BYTES`] (Linux `sync_file_range`, which starts it
 /// without waiting for it to finish, though it may wait for room in the device's
 /// queue) and whose bytes are made durable every [`DURABLE_BYTES`] by a
-/// [`Syncer`] thread, so a large output is on the disk when the run ends and the
+/// `Syncer` thread, so a large output is on the disk when the run ends and the
 /// final `fsync` waits only for the rest; or a special target, written as it is.
 pub struct OutputFile {
     file: fs::File,
