@@ -107,6 +107,9 @@ pub fn locate_crossing(
             lo = xt;
         }
         since += 1;
+        // (A forced bisection resets the count even where rounding leaves the
+        // bracket a hair over half: otherwise the count would pass the limit and
+        // never force another.)
         if hi - lo <= 0.5 * halved_at || since > STALLED_TRIALS {
             (halved_at, since) = (hi - lo, 0);
         }
