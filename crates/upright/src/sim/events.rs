@@ -398,6 +398,9 @@ pub fn fall(
 mod tests {
     use super::*;
 
+    /// A test signal of time.
+    type Signal = Box<dyn Fn(f64) -> f64>;
+
     /// `locate_crossing` on `g` over `[a, b]`: the time and the number of
     /// evaluations.
     fn locate(g: impl Fn(f64) -> f64, a: f64, b: f64) -> (f64, usize) {
@@ -424,7 +427,7 @@ mod tests {
     #[test]
     fn crossings_are_bracketed_to_the_tolerance() {
         let h = 0.005;
-        type Case = (&'static str, Box<dyn Fn(f64) -> f64>, f64, f64, f64);
+        type Case = (&'static str, Signal, f64, f64, f64);
         let cases: Vec<Case> = vec![
             ("line", Box::new(|t| t - 0.7021), 0.7, 0.7 + h, 0.7021),
             (
@@ -493,7 +496,6 @@ mod tests {
         // bisections (the bisection after stalled trials, which bounds any
         // signal at ≈ 5 × 33 trials for a 5 ms step, is not needed by them).
         let x = move |t: f64| t - root;
-        type Signal = Box<dyn Fn(f64) -> f64>;
         let hard: [(&str, Signal); 8] = [
             (
                 "kink 1e-3",
